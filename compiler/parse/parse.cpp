@@ -1,0 +1,581 @@
+#include "parse/parse.h"
+
+#include <antlr4-runtime.h>
+
+#include <cctype>
+#include <cstdlib>
+#include <cstring>
+
+#include "GenomeLexer.h"
+#include "GenomeParser.h"
+
+namespace sds {
+namespace {
+
+using G = GenomeParser;
+
+struct StopParsing {};  // thrown when diagnostics are saturated
+
+// Converts ANTLR's 0-based columns to our 1-based ones, once, here.
+SourceRange token_range(FileId f, const antlr4::Token* t) {
+  SourceRange r;
+  r.file = f;
+  if (!t) return r;
+  r.begin = {static_cast<int32_t>(t->getLine()), static_cast<int32_t>(t->getCharPositionInLine()) + 1};
+  std::string text = t->getType() == antlr4::Token::EOF ? "" : t->getText();
+  int32_t line = r.begin.line, col = r.begin.col;
+  for (size_t i = 0; i < text.size();) {
+    unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c == '\n') { ++line; col = 1; ++i; continue; }
+    size_t n = c < 0x80 ? 1 : c < 0xE0 ? 2 : c < 0xF0 ? 3 : 4;
+    ++col;
+    i += n;
+  }
+  r.end = {line, col};
+  return r;
+}
+
+std::string describe(const antlr4::Token* t) {
+  if (!t || t->getType() == antlr4::Token::EOF) return "end of file";
+  std::string s = t->getText();
+  if (s.size() > 40) s = s.substr(0, 40) + "...";
+  return "'" + s + "'";
+}
+
+// ANTLR names tokens by their grammar names; users know them by what they are.
+std::string friendly(std::string s) {
+  static const std::pair<const char*, const char*> names[] = {
+      {"ID", "a name"}, {"NUMBER", "a number"}, {"STRING", "a string"}, {"<EOF>", "end of file"}};
+  for (const auto& [from, to] : names)
+    for (size_t p = 0; (p = s.find(from, p)) != std::string::npos;) {
+      bool word_start = p == 0 || !std::isalnum(static_cast<unsigned char>(s[p - 1]));
+      size_t e = p + std::strlen(from);
+      bool word_end = e >= s.size() || !std::isalnum(static_cast<unsigned char>(s[e]));
+      if (word_start && word_end) {
+        s.replace(p, e - p, to);
+        p += std::strlen(to);
+      } else {
+        p = e;
+      }
+    }
+  if (s.size() > 2 && s.front() == '{' && s.back() == '}') s = "one of " + s.substr(1, s.size() - 2);
+  return s;
+}
+
+class ErrorListener : public antlr4::BaseErrorListener {
+ public:
+  ErrorListener(FileId f, Diagnostics& d) : file_(f), diags_(d) {}
+  void syntaxError(antlr4::Recognizer* rec, antlr4::Token* bad, size_t line, size_t col,
+                   const std::string& msg, std::exception_ptr) override {
+    SourceRange r = bad ? token_range(file_, bad)
+                        : SourceRange{file_, {static_cast<int32_t>(line), static_cast<int32_t>(col) + 1},
+                                      {static_cast<int32_t>(line), static_cast<int32_t>(col) + 2}};
+    std::string text;
+    auto* parser = dynamic_cast<antlr4::Parser*>(rec);
+    if (parser && bad) {
+      std::string expected;
+      try {
+        expected = friendly(parser->getExpectedTokens().toString(parser->getVocabulary()));
+      } catch (...) {
+      }
+      text = "unexpected " + describe(bad);
+      if (msg.rfind("missing ", 0) == 0) text = msg.substr(0, msg.find(" at ")) + " before " + describe(bad);
+      if (!expected.empty() && expected.size() < 120 && msg.rfind("missing ", 0) != 0)
+        text += "; expected " + expected;
+    } else {
+      text = msg;
+    }
+    for (size_t p; (p = text.find("<EOF>")) != std::string::npos;) text.replace(p, 5, "end of file");
+    diags_.error(r, "syntax error: " + text);
+    if (diags_.saturated()) throw StopParsing{};
+  }
+
+ private:
+  FileId file_;
+  Diagnostics& diags_;
+};
+
+// Rejects what would make the recursive-descent parser recurse without bound,
+// and reports lexical errors once each; the parser never sees bad tokens.
+bool check_tokens(FileId f, std::vector<std::unique_ptr<antlr4::Token>>& toks, Diagnostics& diags,
+                  const ParseLimits& lim) {
+  bool ok = true;
+  int depth = 0;
+  size_t stmt_tokens = 0;
+  bool depth_reported = false, length_reported = false;
+  size_t last_bad = SIZE_MAX;
+  for (size_t i = 0; i < toks.size(); ++i) {
+    const antlr4::Token* t = toks[i].get();
+    size_t type = t->getType();
+    if (type == GenomeLexer::BAD_CHAR) {
+      if (last_bad != i - 1 || i == 0) {
+        std::string s = t->getText();
+        unsigned char c = s.empty() ? 0 : static_cast<unsigned char>(s[0]);
+        std::string shown = (c < 0x20 || c == 0x7F) ? "\\x" + std::string(1, "0123456789abcdef"[c >> 4]) +
+                                                          std::string(1, "0123456789abcdef"[c & 15])
+                                                    : s;
+        diags.error(token_range(f, t), "unexpected character '" + shown + "'");
+      }
+      last_bad = i;
+      ok = false;
+      continue;
+    }
+    if (type == GenomeLexer::UNTERMINATED_STRING) {
+      diags.error(token_range(f, t), "unterminated string (a string ends with '\"' on the same line)");
+      ok = false;
+      continue;
+    }
+    if (type == GenomeLexer::UNTERMINATED_COMMENT) {
+      SourceRange r = token_range(f, t);
+      r.end = {r.begin.line, r.begin.col + 2};
+      diags.error(r, "unterminated comment ('/*' without '*/')");
+      ok = false;
+      continue;
+    }
+    std::string text = type == antlr4::Token::EOF ? "" : t->getText();
+    if (text == "(" || text == "[" || text == "{") {
+      if (++depth > lim.max_nesting && !depth_reported) {
+        diags.error(token_range(f, t), "brackets nested too deeply (more than " +
+                                           std::to_string(lim.max_nesting) + " levels)");
+        depth_reported = true;
+        ok = false;
+      }
+    } else if (text == ")" || text == "]" || text == "}") {
+      depth = std::max(0, depth - 1);
+    }
+    if (text == ";" || text == "{" || text == "}") {
+      stmt_tokens = 0;
+    } else if (++stmt_tokens > lim.max_statement_tokens && !length_reported) {
+      diags.error(token_range(f, t), "statement too long (more than " +
+                                         std::to_string(lim.max_statement_tokens) + " tokens)");
+      length_reported = true;
+      ok = false;
+    }
+    if (diags.saturated()) return false;
+  }
+  return ok;
+}
+
+// Builds our AST from a parse tree that had no syntax errors.
+class Builder {
+ public:
+  explicit Builder(FileId f) : f_(f) {}
+
+  SourceRange range(antlr4::ParserRuleContext* c) const {
+    SourceRange b = token_range(f_, c->getStart());
+    SourceRange e = token_range(f_, c->getStop());
+    return SourceRange{f_, b.begin, e.end};
+  }
+  SourceRange range(antlr4::tree::TerminalNode* n) const { return token_range(f_, n->getSymbol()); }
+
+  std::unique_ptr<ast::File> file(G::FileContext* c) {
+    auto out = std::make_unique<ast::File>();
+    out->id = f_;
+    for (auto* it : c->item()) out->items.push_back(item(it));
+    return out;
+  }
+
+  ast::ItemPtr item(G::ItemContext* c) {
+    if (auto* x = c->importDecl()) return import(x);
+    if (auto* x = c->paramDecl()) return param(x);
+    if (auto* x = c->proteinDecl()) {
+      auto p = named<ast::Protein>(x, x->ID());
+      for (auto* s : x->setting()) p->settings.push_back(setting(s));
+      return p;
+    }
+    if (auto* x = c->tissueDecl()) {
+      auto t = std::make_unique<ast::TissueDecl>();
+      t->range = range(x);
+      for (auto* id : x->ID()) t->names.push_back({id->getText(), range(id)});
+      t->name = t->names.front().name;
+      t->name_range = t->names.front().range;
+      return t;
+    }
+    if (auto* x = c->stateDecl()) {
+      auto s = named<ast::State>(x, x->ID());
+      s->value = expr(x->expr());
+      return s;
+    }
+    if (auto* x = c->fieldDecl()) {
+      auto s = named<ast::Field>(x, x->ID());
+      s->value = expr(x->expr());
+      return s;
+    }
+    if (auto* x = c->geneDecl()) return gene(x);
+    if (auto* x = c->moduleDecl()) return module(x);
+    if (auto* x = c->useDecl()) {
+      auto u = named<ast::Use>(x, x->ID());
+      u->module = qual(x->qualName());
+      for (auto* a : x->arg()) u->args.push_back(arg(a));
+      return u;
+    }
+    if (auto* x = c->worldDecl()) {
+      auto w = std::make_unique<ast::World>();
+      w->range = range(x);
+      w->name_range = range(x->WORLD());
+      for (auto* s : x->setting()) w->settings.push_back(setting(s));
+      return w;
+    }
+    auto* x = c->embryoDecl();
+    auto e = std::make_unique<ast::Embryo>();
+    e->range = range(x);
+    e->name_range = range(x->EMBRYO());
+    for (auto* s : x->embryoStmt()) e->stmts.push_back(embryo_stmt(s));
+    return e;
+  }
+
+  template <class T, class Ctx>
+  std::unique_ptr<T> named(Ctx* c, antlr4::tree::TerminalNode* id) {
+    auto t = std::make_unique<T>();
+    t->range = range(c);
+    t->name = id->getText();
+    t->name_range = range(id);
+    return t;
+  }
+
+  ast::ItemPtr import(G::ImportDeclContext* c) {
+    auto i = std::make_unique<ast::Import>();
+    i->range = range(c);
+    if (c->STRING()) {
+      i->is_path = true;
+      i->path = unquote(c->STRING()->getText());
+      i->path_range = range(c->STRING());
+    } else {
+      i->module = qual(c->qualName());
+    }
+    if (c->ID()) {
+      i->alias = c->ID()->getText();
+      i->alias_range = range(c->ID());
+    }
+    return i;
+  }
+
+  ast::ItemPtr param(G::ParamDeclContext* c) {
+    auto p = named<ast::Param>(c, c->ID());
+    p->value = expr(c->expr());
+    // `param p = v in [lo, hi];` arrives as an `in` expression: split it.
+    if (p->value->kind == ast::ExprKind::In) {
+      ast::ExprPtr in = std::move(p->value);
+      p->value = std::move(in->kids[0]);
+      p->lo = std::move(in->kids[1]);
+      p->hi = std::move(in->kids[2]);
+    }
+    return p;
+  }
+
+  ast::Setting setting(G::SettingContext* c) {
+    ast::Setting s;
+    s.key = c->ID()->getText();
+    s.key_range = range(c->ID());
+    s.range = range(c);
+    s.value = expr(c->expr());
+    return s;
+  }
+
+  ast::ItemPtr gene(G::GeneDeclContext* c) {
+    auto g = named<ast::Gene>(c, c->ID());
+    for (auto* s : c->geneStmt()) {
+      ast::GeneStmt st;
+      st.range = range(s);
+      if (auto* w = dynamic_cast<G::WhenStmtContext*>(s)) {
+        st.kind = ast::GeneStmtKind::When;
+        st.expr = expr(w->expr());
+      } else if (auto* a = dynamic_cast<G::ActivityStmtContext*>(s)) {
+        st.kind = ast::GeneStmtKind::Activity;
+        st.expr = expr(a->expr());
+      } else {
+        st.kind = ast::GeneStmtKind::Action;
+        st.action = action(static_cast<G::ActionStmtContext*>(s)->action());
+      }
+      g->stmts.push_back(std::move(st));
+    }
+    return g;
+  }
+
+  void direction(G::DirectionContext* d, ast::Action& a) {
+    if (!d) return;
+    a.dir = d->ALONG() ? ast::DirKind::Along : d->TOWARD() ? ast::DirKind::Toward : ast::DirKind::AwayFrom;
+    a.direction = expr(d->expr());
+  }
+
+  ast::Action action(G::ActionContext* c) {
+    ast::Action a;
+    a.range = range(c);
+    if (auto* x = dynamic_cast<G::ProduceActionContext*>(c)) {
+      a.kind = ast::ActionKind::Produce;
+      a.target = qual(x->qualName());
+      a.value = expr(x->expr());
+    } else if (auto* x = dynamic_cast<G::ConsumeActionContext*>(c)) {
+      a.kind = ast::ActionKind::Consume;
+      a.target = qual(x->qualName());
+      a.value = expr(x->expr());
+    } else if (auto* x = dynamic_cast<G::GrowActionContext*>(c)) {
+      a.kind = ast::ActionKind::Grow;
+      a.value = expr(x->expr());
+    } else if (auto* x = dynamic_cast<G::DivideActionContext*>(c)) {
+      a.kind = ast::ActionKind::Divide;
+      direction(x->direction(), a);
+    } else if (dynamic_cast<G::DieActionContext*>(c)) {
+      a.kind = ast::ActionKind::Die;
+    } else if (auto* x = dynamic_cast<G::MoveActionContext*>(c)) {
+      a.kind = ast::ActionKind::Move;
+      direction(x->direction(), a);
+      if (x->expr()) a.speed = expr(x->expr());
+    } else if (auto* x = dynamic_cast<G::BecomeActionContext*>(c)) {
+      a.kind = ast::ActionKind::Become;
+      a.target = qual(x->qualName());
+    } else {
+      auto* s = static_cast<G::SetActionContext*>(c);
+      a.kind = ast::ActionKind::Set;
+      a.target = qual(s->qualName());
+      a.value = expr(s->expr());
+    }
+    return a;
+  }
+
+  ast::ItemPtr module(G::ModuleDeclContext* c) {
+    auto m = named<ast::Module>(c, c->ID());
+    for (auto* p : c->moduleParam()) {
+      ast::ModuleParam mp;
+      if (auto* t = dynamic_cast<G::TypedParamContext*>(p)) {
+        mp.name = t->ID()->getText();
+        mp.name_range = range(t->ID());
+        mp.type = t->paramKind()->getText();
+        mp.type_range = range(t->paramKind());
+        if (t->expr()) mp.default_value = expr(t->expr());
+      } else {
+        auto* d = static_cast<G::DefaultParamContext*>(p);
+        mp.name = d->ID()->getText();
+        mp.name_range = range(d->ID());
+        mp.default_value = expr(d->expr());
+      }
+      m->params.push_back(std::move(mp));
+    }
+    for (auto* it : c->item()) m->body.push_back(item(it));
+    return m;
+  }
+
+  ast::EmbryoStmt embryo_stmt(G::EmbryoStmtContext* c) {
+    ast::EmbryoStmt s;
+    s.range = range(c);
+    if (auto* x = dynamic_cast<G::ShapeStmtContext*>(c)) {
+      s.kind = ast::EmbryoStmtKind::Assign;
+      s.key = x->ID()->getText();
+      s.key_range = range(x->ID());
+      s.value = expr(x->expr());
+    } else if (auto* x = dynamic_cast<G::EmbryoTissueStmtContext*>(c)) {
+      s.kind = ast::EmbryoStmtKind::Tissue;
+      s.target = qual(x->qualName());
+      if (x->expr()) s.where = expr(x->expr());
+    } else {
+      auto* y = static_cast<G::EmbryoSetStmtContext*>(c);
+      s.kind = ast::EmbryoStmtKind::Set;
+      s.target = qual(y->qualName());
+      s.value = expr(y->expr(0));
+      if (y->expr().size() > 1) s.where = expr(y->expr(1));
+    }
+    return s;
+  }
+
+  ast::Arg arg(G::ArgContext* c) {
+    ast::Arg a;
+    if (c->ID()) {
+      a.name = c->ID()->getText();
+      a.name_range = range(c->ID());
+    }
+    a.value = expr(c->expr());
+    return a;
+  }
+
+  ast::QualName qual(G::QualNameContext* c) {
+    ast::QualName q;
+    q.range = range(c);
+    for (auto* id : c->ID()) q.parts.push_back(id->getText());
+    return q;
+  }
+
+  ast::ExprPtr binary(antlr4::ParserRuleContext* c, ast::BinOp op, G::ExprContext* l, G::ExprContext* r) {
+    auto e = std::make_unique<ast::Expr>(ast::ExprKind::Binary, range(c));
+    e->binop = op;
+    e->kids.push_back(expr(l));
+    e->kids.push_back(expr(r));
+    return e;
+  }
+
+  ast::ExprPtr expr(G::ExprContext* c) {
+    using ast::BinOp;
+    if (auto* x = dynamic_cast<G::OrExprContext*>(c)) return binary(c, BinOp::Or, x->expr(0), x->expr(1));
+    if (auto* x = dynamic_cast<G::AndExprContext*>(c)) return binary(c, BinOp::And, x->expr(0), x->expr(1));
+    if (auto* x = dynamic_cast<G::NotExprContext*>(c)) return unary(c, ast::UnOp::Not, x->expr());
+    if (auto* x = dynamic_cast<G::NegExprContext*>(c)) return unary(c, ast::UnOp::Neg, x->expr());
+    if (auto* x = dynamic_cast<G::CompareExprContext*>(c)) {
+      std::string op = x->op->getText();
+      BinOp b = op == "<" ? BinOp::Lt : op == "<=" ? BinOp::Le : op == ">" ? BinOp::Gt
+              : op == ">=" ? BinOp::Ge : op == "==" ? BinOp::Eq : BinOp::Ne;
+      return binary(c, b, x->expr(0), x->expr(1));
+    }
+    if (auto* x = dynamic_cast<G::AddExprContext*>(c))
+      return binary(c, x->op->getText() == "+" ? BinOp::Add : BinOp::Sub, x->expr(0), x->expr(1));
+    if (auto* x = dynamic_cast<G::MulExprContext*>(c))
+      return binary(c, x->op->getText() == "*" ? BinOp::Mul : BinOp::Div, x->expr(0), x->expr(1));
+    if (auto* x = dynamic_cast<G::PowExprContext*>(c)) return binary(c, BinOp::Pow, x->expr(0), x->expr(1));
+    if (auto* x = dynamic_cast<G::InExprContext*>(c)) {
+      auto e = std::make_unique<ast::Expr>(ast::ExprKind::In, range(c));
+      for (int i = 0; i < 3; ++i) e->kids.push_back(expr(x->expr(static_cast<size_t>(i))));
+      return e;
+    }
+    return postfix(static_cast<G::PostfixExprContext*>(c)->postfix());
+  }
+
+  ast::ExprPtr unary(antlr4::ParserRuleContext* c, ast::UnOp op, G::ExprContext* x) {
+    auto e = std::make_unique<ast::Expr>(ast::ExprKind::Unary, range(c));
+    e->unop = op;
+    e->kids.push_back(expr(x));
+    return e;
+  }
+
+  // `a.b.c` on a plain name stays one qualified name (sema splits namespaces
+  // from vector components); on anything else each `.id` is a component.
+  ast::ExprPtr postfix(G::PostfixContext* c) {
+    ast::ExprPtr base = primary(c->primary());
+    auto ids = c->ID();
+    SourceRange whole = range(c);
+    for (auto* id : ids) {
+      if (base->kind == ast::ExprKind::Name) {
+        base->name.parts.push_back(id->getText());
+        base->name.range.end = range(id).end;
+        base->range.end = range(id).end;
+        continue;
+      }
+      auto m = std::make_unique<ast::Expr>(ast::ExprKind::Member, SourceRange{f_, whole.begin, range(id).end});
+      m->text = id->getText();
+      m->text_range = range(id);
+      m->kids.push_back(std::move(base));
+      base = std::move(m);
+    }
+    return base;
+  }
+
+  ast::ExprPtr primary(G::PrimaryContext* c) {
+    SourceRange r = range(c);
+    if (auto* x = dynamic_cast<G::NumberLitContext*>(c)) {
+      auto e = std::make_unique<ast::Expr>(ast::ExprKind::Number, r);
+      e->number = std::strtod(x->NUMBER()->getText().c_str(), nullptr);
+      return e;
+    }
+    if (auto* x = dynamic_cast<G::BoolLitContext*>(c)) {
+      auto e = std::make_unique<ast::Expr>(ast::ExprKind::Bool, r);
+      e->boolean = x->TRUE() != nullptr;
+      return e;
+    }
+    if (auto* x = dynamic_cast<G::StringLitContext*>(c)) {
+      auto e = std::make_unique<ast::Expr>(ast::ExprKind::String, r);
+      e->text = unquote(x->STRING()->getText());
+      return e;
+    }
+    if (auto* x = dynamic_cast<G::IsExprContext*>(c)) {
+      auto e = std::make_unique<ast::Expr>(ast::ExprKind::Is, r);
+      e->name = qual(x->qualName());
+      return e;
+    }
+    if (auto* x = dynamic_cast<G::CallExprContext*>(c)) {
+      auto e = std::make_unique<ast::Expr>(ast::ExprKind::Call, r);
+      e->text = x->ID()->getText();
+      e->text_range = range(x->ID());
+      for (auto* a : x->arg()) e->args.push_back(arg(a));
+      return e;
+    }
+    if (auto* x = dynamic_cast<G::ParenOrVecContext*>(c)) {
+      auto es = x->expr();
+      if (es.size() == 1) {
+        ast::ExprPtr inner = expr(es[0]);
+        return inner;  // parentheses leave no node; the range is the inner one
+      }
+      auto e = std::make_unique<ast::Expr>(ast::ExprKind::Vec, r);
+      for (auto* k : es) e->kids.push_back(expr(k));
+      return e;
+    }
+    auto* n = static_cast<G::NameExprContext*>(c);
+    auto e = std::make_unique<ast::Expr>(ast::ExprKind::Name, r);
+    e->name.parts.push_back(n->ID()->getText());
+    e->name.range = r;
+    return e;
+  }
+
+  static std::string unquote(const std::string& s) {
+    std::string out;
+    for (size_t i = 1; i + 1 < s.size(); ++i) {
+      if (s[i] == '\\' && i + 2 < s.size()) {
+        char n = s[++i];
+        out += n == 'n' ? '\n' : n == 't' ? '\t' : n;
+      } else {
+        out += s[i];
+      }
+    }
+    return out;
+  }
+
+ private:
+  FileId f_;
+};
+
+}  // namespace
+
+std::unique_ptr<ast::File> parse_file(FileId id, const SourceManager& sm, Diagnostics& diags,
+                                      const ParseLimits& limits) {
+  const SourceFile& src = sm.file(id);
+  size_t errors_before = diags.error_count();
+  try {
+    antlr4::ANTLRInputStream input(src.text);
+    GenomeLexer lexer(&input);
+    lexer.removeErrorListeners();  // BAD_CHAR makes every input lexable
+    std::vector<std::unique_ptr<antlr4::Token>> all = lexer.getAllTokens();
+    if (!check_tokens(id, all, diags, limits)) {
+      // Drop bad tokens and keep parsing for syntax errors, unless a limit was hit.
+      bool limit_hit = false;
+      std::vector<std::unique_ptr<antlr4::Token>> good;
+      for (auto& t : all) {
+        size_t ty = t->getType();
+        if (ty == GenomeLexer::BAD_CHAR || ty == GenomeLexer::UNTERMINATED_STRING ||
+            ty == GenomeLexer::UNTERMINATED_COMMENT)
+          continue;
+        good.push_back(std::move(t));
+      }
+      for (const Diagnostic& d : diags.sorted())
+        if (d.message.find("too deeply") != std::string::npos || d.message.find("too long") != std::string::npos)
+          limit_hit = true;
+      if (limit_hit || diags.saturated()) return nullptr;
+      all = std::move(good);
+    }
+    antlr4::ListTokenSource source(std::move(all));
+    antlr4::CommonTokenStream tokens(&source);
+    GenomeParser parser(&tokens);
+    ErrorListener listener(id, diags);
+    parser.removeErrorListeners();
+    parser.addErrorListener(&listener);
+    // Two-stage parsing: fast SLL first, full LL only when SLL reports an error.
+    parser.getInterpreter<antlr4::atn::ParserATNSimulator>()->setPredictionMode(antlr4::atn::PredictionMode::SLL);
+    parser.setErrorHandler(std::make_shared<antlr4::BailErrorStrategy>());
+    G::FileContext* tree = nullptr;
+    try {
+      tree = parser.file();
+    } catch (const antlr4::ParseCancellationException&) {
+      tokens.seek(0);
+      parser.reset();
+      parser.setErrorHandler(std::make_shared<antlr4::DefaultErrorStrategy>());
+      parser.getInterpreter<antlr4::atn::ParserATNSimulator>()->setPredictionMode(antlr4::atn::PredictionMode::LL);
+      tree = parser.file();
+    }
+    if (diags.error_count() > errors_before || parser.getNumberOfSyntaxErrors() > 0) return nullptr;
+    return Builder(id).file(tree);
+  } catch (const StopParsing&) {
+    return nullptr;
+  } catch (const std::exception& e) {
+    // ANTLR's runtime signals some malformed input with exceptions (e.g. in UTF
+    // conversion); it is still the user's input, so it is a user error.
+    diags.error(SourceRange{id, {1, 1}, {1, 2}}, std::string("cannot parse this file: ") + e.what());
+    return nullptr;
+  }
+}
+
+}  // namespace sds

@@ -1,1 +1,69 @@
+# Tests by kind, each a CTest label: unit (Catch2), golden (emit output),
+# errors (genomes with inline expectations), e2e (sdsc runs), arch (layering).
+find_package(Catch2 REQUIRED)
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+include(Catch)
 
+set(SDSC $<TARGET_FILE:sdsc>)
+
+# --- unit tests ---
+file(GLOB SDS_UNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
+if(SDS_UNIT_SOURCES)
+  add_executable(sds_unit_tests ${SDS_UNIT_SOURCES})
+  target_link_libraries(sds_unit_tests PRIVATE sds_driver Catch2::Catch2)
+  target_compile_definitions(sds_unit_tests PRIVATE SDS_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}")
+  catch_discover_tests(sds_unit_tests PROPERTIES LABELS unit)
+endif()
+
+# --- golden AST tests: every X.genome under golden/ast with an X.ast beside it ---
+file(GLOB_RECURSE SDS_GOLDEN_AST CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/golden/ast/*.ast)
+foreach(golden ${SDS_GOLDEN_AST})
+  string(REGEX REPLACE "\\.ast$" ".genome" genome ${golden})
+  file(RELATIVE_PATH name ${CMAKE_CURRENT_SOURCE_DIR}/golden ${golden})
+  add_test(NAME golden/${name} COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/tools/golden.py
+           ${SDSC} ${golden} ${genome} emit --ast)
+  set_tests_properties(golden/${name} PROPERTIES LABELS golden)
+endforeach()
+
+# --- error tests: genomes with `// expect error L:C text` ---
+file(GLOB_RECURSE SDS_ERROR_GENOMES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/errors/*.genome)
+foreach(genome ${SDS_ERROR_GENOMES})
+  if(genome MATCHES "/lib/|/imports/")  # helper files imported by a test, not tests
+    continue()
+  endif()
+  file(RELATIVE_PATH name ${CMAKE_CURRENT_SOURCE_DIR} ${genome})
+  add_test(NAME ${name} COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/tools/expect_diagnostics.py
+           ${SDSC} ${genome})
+  set_tests_properties(${name} PROPERTIES LABELS errors)
+endforeach()
+
+# --- every example and stdlib module checks cleanly ---
+file(GLOB SDS_EXAMPLES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/*.genome)
+file(GLOB SDS_STDLIB CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/stdlib/std/*.genome)
+foreach(genome ${SDS_EXAMPLES} ${SDS_STDLIB})
+  file(RELATIVE_PATH name ${PROJECT_SOURCE_DIR} ${genome})
+  add_test(NAME check/${name} COMMAND ${SDSC} check ${genome})
+  set_tests_properties(check/${name} PROPERTIES LABELS e2e)
+endforeach()
+
+# --- e2e CLI tests (shell scripts run with the sdsc path) ---
+file(GLOB SDS_E2E CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/*.sh)
+foreach(script ${SDS_E2E})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME e2e/${name} COMMAND bash ${script} ${SDSC} ${CMAKE_CURRENT_BINARY_DIR}/e2e-${name})
+  set_tests_properties(e2e/${name} PROPERTIES LABELS e2e)
+endforeach()
+
+# --- architecture: dependencies point one way ---
+add_test(NAME arch/layering COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/arch/check_layering.cmake)
+set_tests_properties(arch/layering PROPERTIES LABELS arch)
+
+if(SDS_FUZZ)
+  add_subdirectory(fuzz)
+endif()
+add_subdirectory(bench)
+# ... and the check does catch a violation (a fixture tree with three of them).
+add_test(NAME arch/layering-detects COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/arch/fixture_bad
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/arch/check_layering.cmake)
+set_tests_properties(arch/layering-detects PROPERTIES LABELS arch WILL_FAIL TRUE)

@@ -1,0 +1,2 @@
+// Fixture: the runtime must not include compiler headers.
+#include "ast/ast.h"

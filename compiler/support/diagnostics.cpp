@@ -103,9 +103,15 @@ void render_one(std::ostream& os, const SourceManager& sm, Severity sev, const S
 std::string Diagnostics::render_text(const RenderOptions& opt) const {
   std::ostringstream os;
   size_t shown = 0;
-  for (const Diagnostic& d : sorted()) {
+  std::vector<Diagnostic> all = sorted();
+  // Errors not shown: the distinct stored ones past the limit, plus those
+  // counted but not stored (past the hard cap). Repeats count once.
+  size_t stored = 0, distinct = 0;
+  for (const Diagnostic& d : diags_) stored += d.severity == Severity::Error;
+  for (const Diagnostic& d : all) distinct += d.severity == Severity::Error;
+  for (const Diagnostic& d : all) {
     if (d.severity == Severity::Error && opt.error_limit && shown == opt.error_limit) {
-      os << "sdsc: note: " << errors_ - shown << " more errors not shown (--error-limit)\n";
+      os << "sdsc: note: " << distinct - shown + (errors_ - stored) << " more errors not shown (--error-limit)\n";
       break;
     }
     if (d.severity == Severity::Error) ++shown;

@@ -179,6 +179,9 @@ struct File {
 // A stable, indented text form used by `sdsc emit --ast` and golden tests.
 std::string print(const File& f, const SourceManager& sm);
 std::string print(const Expr& e);  // one-line form, for messages and tests
+// A number as the text form and messages show it: shortest round-trip form,
+// plain decimals for everyday magnitudes (10, 0.001), exponents otherwise.
+std::string format_number(double v);
 
 template <class T> const T& as(const Item& i) { return static_cast<const T&>(i); }
 

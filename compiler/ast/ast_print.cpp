@@ -1,4 +1,5 @@
 // Text form of the AST: one node a line, indented by depth, each with its range.
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -32,19 +33,22 @@ const char* to_string(DirKind k) {
   return names[static_cast<int>(k)];
 }
 
+// The shortest text that reads back as the same double, in plain decimal
+// notation for everyday magnitudes (10, 2000, 0.001) and in exponent notation
+// only for very large or very small ones (1e+21, 1e-07).
+std::string format_number(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v < 0 ? "-inf" : "inf";
+  char buf[400];
+  double a = std::fabs(v);
+  auto res = (a == 0 || (a >= 1e-6 && a < 1e17)) ? std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed)
+                                                 : std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
 namespace {
 
-std::string fmt_number(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  // Prefer the shortest form that round-trips.
-  for (int p = 1; p <= 17; ++p) {
-    char b2[64];
-    std::snprintf(b2, sizeof b2, "%.*g", p, v);
-    if (std::strtod(b2, nullptr) == v) return b2;
-  }
-  return buf;
-}
+std::string fmt_number(double v) { return format_number(v); }
 
 std::string quote(const std::string& s) { return "\"" + s + "\""; }
 

@@ -2,6 +2,7 @@
 
 #include <antlr4-runtime.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cstdlib>
 #include <cstring>
@@ -42,23 +43,31 @@ std::string describe(const antlr4::Token* t) {
   return "'" + s + "'";
 }
 
-// ANTLR names tokens by their grammar names; users know them by what they are.
-std::string friendly(std::string s) {
-  static const std::pair<const char*, const char*> names[] = {
-      {"ID", "a name"}, {"NUMBER", "a number"}, {"STRING", "a string"}, {"<EOF>", "end of file"}};
-  for (const auto& [from, to] : names)
-    for (size_t p = 0; (p = s.find(from, p)) != std::string::npos;) {
-      bool word_start = p == 0 || !std::isalnum(static_cast<unsigned char>(s[p - 1]));
-      size_t e = p + std::strlen(from);
-      bool word_end = e >= s.size() || !std::isalnum(static_cast<unsigned char>(s[e]));
-      if (word_start && word_end) {
-        s.replace(p, e - p, to);
-        p += std::strlen(to);
-      } else {
-        p = e;
-      }
-    }
-  if (s.size() > 2 && s.front() == '{' && s.back() == '}') s = "one of " + s.substr(1, s.size() - 2);
+// What the parser expected, in the words users know: "a name", not ID; the
+// dozen tokens that can start an expression are "an expression".
+std::string expected_text(const antlr4::misc::IntervalSet& set, const antlr4::dfa::Vocabulary& vocab) {
+  static const size_t expr_start[] = {GenomeLexer::NUMBER, GenomeLexer::ID, GenomeLexer::STRING,
+                                      GenomeLexer::TRUE, GenomeLexer::FALSE, GenomeLexer::NOT,
+                                      GenomeLexer::IS};
+  bool expression = set.contains(size_t{GenomeLexer::NUMBER}) && set.contains(size_t{GenomeLexer::ID}) &&
+                    set.contains(size_t{GenomeLexer::NOT});
+  std::vector<std::string> items;
+  for (size_t t : set.toList()) {
+    if (expression && (std::find(std::begin(expr_start), std::end(expr_start), t) != std::end(expr_start) ||
+                       vocab.getLiteralName(t) == "'('" || vocab.getLiteralName(t) == "'-'"))
+      continue;
+    if (t == antlr4::Token::EOF) items.push_back("end of file");
+    else if (t == GenomeLexer::ID) items.push_back("a name");
+    else if (t == GenomeLexer::NUMBER) items.push_back("a number");
+    else if (t == GenomeLexer::STRING) items.push_back("a string");
+    else if (!vocab.getLiteralName(t).empty()) items.push_back(vocab.getLiteralName(t));
+    else items.push_back(vocab.getDisplayName(t));
+  }
+  if (expression) items.push_back("an expression");
+  std::string s;
+  for (size_t i = 0; i < items.size(); ++i)
+    s += (i == 0 ? "" : i + 1 == items.size() ? " or " : ", ") + items[i];
+  if (items.size() > 2) s = "one of " + s;
   return s;
 }
 
@@ -75,13 +84,33 @@ class ErrorListener : public antlr4::BaseErrorListener {
     if (parser && bad) {
       std::string expected;
       try {
-        expected = friendly(parser->getExpectedTokens().toString(parser->getVocabulary()));
+        expected = expected_text(parser->getExpectedTokens(), parser->getVocabulary());
       } catch (...) {
       }
-      text = "unexpected " + describe(bad);
-      if (msg.rfind("missing ", 0) == 0) text = msg.substr(0, msg.find(" at ")) + " before " + describe(bad);
-      if (!expected.empty() && expected.size() < 120 && msg.rfind("missing ", 0) != 0)
-        text += "; expected " + expected;
+      bool missing = msg.rfind("missing ", 0) == 0;
+      if (missing && !expected.empty()) text = "missing " + expected + " before " + describe(bad);
+      else if (missing) text = msg.substr(0, msg.find(" at ")) + " before " + describe(bad);
+      else text = "unexpected " + describe(bad);
+      if (!expected.empty() && expected.size() < 160 && !missing) text += "; expected " + expected;
+      // A statement left open at the end of a line (typically a forgotten ';')
+      // is reported where the ';' should go, not at the next line's first word.
+      const antlr4::Token* prev = nullptr;
+      if (bad->getTokenIndex() != INVALID_INDEX && bad->getTokenIndex() > 0)
+        prev = parser->getTokenStream()->get(bad->getTokenIndex() - 1);
+      bool wants_semi = false;
+      try {
+        const antlr4::dfa::Vocabulary& v = parser->getVocabulary();
+        for (size_t t = 1; t <= v.getMaxTokenType(); ++t)
+          if (v.getLiteralName(t) == "';'") wants_semi = parser->getExpectedTokens().contains(t);
+      } catch (...) {
+      }
+      if (prev && wants_semi) {
+        SourceRange pr = token_range(file_, prev);
+        if (pr.end.line < r.begin.line) {
+          r = SourceRange{file_, pr.end, {pr.end.line, pr.end.col + 1}};
+          text = (missing ? "missing " + expected : "expected " + expected) + " after " + describe(prev);
+        }
+      }
     } else {
       text = msg;
     }
@@ -154,6 +183,25 @@ bool check_tokens(FileId f, std::vector<std::unique_ptr<antlr4::Token>>& toks, D
     if (diags.saturated()) return false;
   }
   return ok;
+}
+
+// The end of input, placed just after the last real token, so "unexpected end
+// of file" points where the missing text would go (not at a trailing blank line).
+std::unique_ptr<antlr4::Token> eof_token(const std::vector<std::unique_ptr<antlr4::Token>>& toks) {
+  auto eof = std::make_unique<antlr4::CommonToken>(antlr4::Token::EOF);
+  eof->setText("<EOF>");
+  if (toks.empty()) {
+    eof->setLine(1);
+    eof->setCharPositionInLine(0);
+    return eof;
+  }
+  SourceRange last = token_range(kNoFile, toks.back().get());
+  eof->setLine(static_cast<size_t>(last.end.line));
+  eof->setCharPositionInLine(static_cast<size_t>(last.end.col - 1));
+  eof->setStartIndex(toks.back()->getStopIndex() + 1);
+  eof->setStopIndex(toks.back()->getStopIndex());
+  eof->setTokenIndex(toks.size());
+  return eof;
 }
 
 // Builds our AST from a parse tree that had no syntax errors.
@@ -529,16 +577,26 @@ std::unique_ptr<ast::File> parse_file(FileId id, const SourceManager& sm, Diagno
     antlr4::ANTLRInputStream input(src.text);
     GenomeLexer lexer(&input);
     lexer.removeErrorListeners();  // BAD_CHAR makes every input lexable
-    std::vector<std::unique_ptr<antlr4::Token>> all = lexer.getAllTokens();
+    // Not getAllTokens(): it drops the EOF token, and ListTokenSource would
+    // then make one at the last token's start (or throw on an empty list).
+    std::vector<std::unique_ptr<antlr4::Token>> all;
+    for (;;) {
+      std::unique_ptr<antlr4::Token> t = lexer.nextToken();
+      if (t->getType() == antlr4::Token::EOF) break;
+      all.push_back(std::move(t));
+    }
     if (!check_tokens(id, all, diags, limits)) {
       // Drop bad tokens and keep parsing for syntax errors, unless a limit was hit.
       bool limit_hit = false;
       std::vector<std::unique_ptr<antlr4::Token>> good;
       for (auto& t : all) {
         size_t ty = t->getType();
-        if (ty == GenomeLexer::BAD_CHAR || ty == GenomeLexer::UNTERMINATED_STRING ||
-            ty == GenomeLexer::UNTERMINATED_COMMENT)
-          continue;
+        if (ty == GenomeLexer::BAD_CHAR || ty == GenomeLexer::UNTERMINATED_COMMENT) continue;
+        if (ty == GenomeLexer::UNTERMINATED_STRING) {
+          // Already reported; the parser sees a string, so nothing cascades from it.
+          if (auto* ct = dynamic_cast<antlr4::CommonToken*>(t.get())) ct->setType(GenomeLexer::STRING);
+          else continue;
+        }
         good.push_back(std::move(t));
       }
       for (const Diagnostic& d : diags.sorted())
@@ -547,6 +605,7 @@ std::unique_ptr<ast::File> parse_file(FileId id, const SourceManager& sm, Diagno
       if (limit_hit || diags.saturated()) return nullptr;
       all = std::move(good);
     }
+    all.push_back(eof_token(all));
     antlr4::ListTokenSource source(std::move(all));
     antlr4::CommonTokenStream tokens(&source);
     GenomeParser parser(&tokens);

@@ -764,15 +764,21 @@ class Sema {
     w.state = 2;
   }
 
-  static std::string num(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%g", v);
-    return buf;
-  }
+  static std::string num(double v) { return ast::format_number(v); }
 
+  // Only the params `e` reads are filled in: copying every param's value per
+  // call made checking quadratic in the number of params.
   double eval_const(const Expr& e) {
-    return model::eval_const(e, model::default_params(*model_));
+    const_params_.resize(model_->params.size());
+    fill_const_params(e);
+    return model::eval_const(e, const_params_);
   }
+  void fill_const_params(const Expr& e) {
+    if (e.op == Op::Param && e.index >= 0 && static_cast<size_t>(e.index) < const_params_.size())
+      const_params_[static_cast<size_t>(e.index)] = model_->params[static_cast<size_t>(e.index)].value;
+    for (const Expr& k : e.kids) fill_const_params(k);
+  }
+  std::vector<double> const_params_;
 
   void check_protein(Env* env, const ast::Protein& p) {
     int32_t idx = index_of(env, p.name, SymKind::Protein);

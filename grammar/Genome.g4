@@ -89,5 +89,7 @@ BLOCK_COMMENT : '/*' .*? '*/' -> skip ;
 WS          : [ \t\r\n\u000C]+ -> skip ;
 // Anything else becomes one token so the parser, not the lexer, reports it once.
 UNTERMINATED_STRING  : '"' (~["\\\r\n] | '\\' ~[\r\n])* ;
-UNTERMINATED_COMMENT : '/*' .*? EOF ;
+// A '/*' never closed: its body cannot contain '*/' (with `.*? EOF` this rule
+// would out-match every closed comment followed by more text).
+UNTERMINATED_COMMENT : '/*' (~'*' | '*'+ ~[*/])* '*'* EOF ;
 BAD_CHAR    : . ;

@@ -3,6 +3,8 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <chrono>
+#include <optional>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -11,6 +13,9 @@
 #include <vector>
 
 #include "driver/driver.h"
+#include "driver/kernel_bench.h"
+#include "jit/jit.h"
+#include "lower/lower.h"
 #include "support/stack.h"
 
 #ifndef SDS_VERSION
@@ -92,6 +97,40 @@ int guarded(const std::function<int()>& fn) {
   return rc;
 }
 
+// Front end (parse + check + lower) timed here; engines in bench_kernel.
+int run_bench(const std::string& file, const Common& opts, int64_t cells, double seconds, bool json) {
+  auto t0 = std::chrono::steady_clock::now();
+  sds::Driver d(driver_options(opts));
+  std::optional<sds::model::Model> m = d.check(file);
+  if (!m) {
+    print_diagnostics(d, opts);
+    return kGenomeErrors;
+  }
+  sds::ir::Kernel k = sds::lower(*m, fs::path(file).stem().string());
+  double front_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  sds::KernelBenchResult r = sds::bench_kernel(k, sds::model::default_params(*m), cells, seconds);
+  if (!r.error.empty()) throw sds::InternalError("JIT failed: " + r.error);
+  double interp = r.engines[0].cells_per_s, o0 = r.engines[1].cells_per_s, o2 = r.engines[2].cells_per_s;
+  double compile_ms = front_ms + r.engines[2].compile_ms;
+  if (json) {
+    std::printf("{\"genome\": \"%s\", \"cells\": %lld, \"instructions\": %zu, \"compile_ms\": %.3f, "
+                "\"front_end_ms\": %.3f, \"jit_o0_compile_ms\": %.3f, \"jit_o2_compile_ms\": %.3f, "
+                "\"interpreter_cells_per_s\": %.6g, \"jit_o0_cells_per_s\": %.6g, \"jit_cells_per_s\": %.6g, "
+                "\"speedup_vs_interpreter\": %.3f, \"max_rel_diff\": %.3g}\n",
+                file.c_str(), static_cast<long long>(cells), k.insts.size(), compile_ms, front_ms,
+                r.engines[1].compile_ms, r.engines[2].compile_ms, interp, o0, o2, o2 / interp, r.max_rel_diff);
+    return kOk;
+  }
+  std::printf("%s: %lld synthetic cells, %zu IR instructions\n", file.c_str(), static_cast<long long>(cells),
+              k.insts.size());
+  std::printf("  %-12s %12s %16s %12s\n", "engine", "compile ms", "cells/s", "ns/cell");
+  for (const sds::EngineTiming& e : r.engines)
+    std::printf("  %-12s %12.2f %16.4g %12.2f\n", e.engine.c_str(), e.compile_ms, e.cells_per_s, e.ns_per_cell);
+  std::printf("  source to callable kernel (-O2): %.2f ms (front end %.2f ms)\n", compile_ms, front_ms);
+  std::printf("  JIT -O2 vs interpreter: %.1fx; largest relative difference: %.3g\n", o2 / interp, r.max_rel_diff);
+  return kOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -106,13 +145,30 @@ int main(int argc, char** argv) {
   add_common(check, check_opts);
 
   std::string emit_file;
-  bool emit_ast = false;
+  bool emit_ast = false, emit_ir = false, emit_llvm = false, emit_asm = false;
+  int emit_opt = 2;
   auto* emit = app.add_subcommand("emit", "Print what a compiler stage produced");
   emit->add_option("FILE", emit_file, "Genome file")->required();
   auto* stage = emit->add_option_group("stage", "What to print");
   stage->add_flag("--ast", emit_ast, "The syntax tree, with source ranges");
+  stage->add_flag("--ir", emit_ir, "The kernel IR of one cell's step");
+  stage->add_flag("--llvm", emit_llvm, "The optimised LLVM IR of the kernel");
+  stage->add_flag("--asm", emit_asm, "The kernel's machine code for this CPU");
   stage->require_option(1);
+  emit->add_option("-O,--opt", emit_opt, "Optimisation level for --llvm/--asm")->check(CLI::Range(0, 3));
   add_common(emit, emit_opts);
+
+  Common bench_opts;
+  std::string bench_file;
+  int64_t bench_cells = 100000;
+  double bench_seconds = 0.5;
+  bool bench_json = false;
+  auto* bench = app.add_subcommand("bench", "Time the genome's kernel on synthetic cells: interpreter, JIT -O0, JIT -O2");
+  bench->add_option("FILE", bench_file, "Genome file")->required();
+  bench->add_option("--cells", bench_cells, "Number of synthetic cells")->check(CLI::Range(int64_t{1}, int64_t{100000000}));
+  bench->add_option("--seconds", bench_seconds, "Minimum time per engine")->check(CLI::Range(0.0, 600.0));
+  bench->add_flag("--json", bench_json, "Print one JSON object instead of a table");
+  add_common(bench, bench_opts);
 
   try {
     app.parse(argc, argv);
@@ -139,12 +195,30 @@ int main(int argc, char** argv) {
   if (*emit) {
     return guarded([&] {
       sds::Driver d(driver_options(emit_opts));
-      const sds::ast::File* f = d.parse(emit_file);
+      if (emit_ast) {
+        const sds::ast::File* f = d.parse(emit_file);
+        print_diagnostics(d, emit_opts);
+        if (!f) return kGenomeErrors;
+        std::cout << sds::ast::print(*f, d.sources());
+        return kOk;
+      }
+      std::optional<sds::model::Model> m = d.check(emit_file);
       print_diagnostics(d, emit_opts);
-      if (!f) return kGenomeErrors;
-      if (emit_ast) std::cout << sds::ast::print(*f, d.sources());
+      if (!m) return kGenomeErrors;
+      sds::ir::Kernel k = sds::lower(*m, fs::path(emit_file).stem().string());
+      if (emit_ir) {
+        std::cout << sds::ir::print(k);
+        return kOk;
+      }
+      std::string err;
+      std::string text = emit_llvm ? sds::emit_llvm(k, emit_opt, &err) : sds::emit_asm(k, emit_opt, &err);
+      if (!err.empty()) throw sds::InternalError("code generation failed: " + err);
+      std::cout << text;
       return kOk;
     });
+  }
+  if (*bench) {
+    return guarded([&] { return run_bench(bench_file, bench_opts, bench_cells, bench_seconds, bench_json); });
   }
   return kUsage;
 }

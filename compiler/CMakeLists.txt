@@ -34,5 +34,26 @@ set_source_files_properties(${SDS_GEN_SOURCES} PROPERTIES COMPILE_OPTIONS "-w;-f
 add_library(sds_sema STATIC sema/imports.cpp sema/sema.cpp)
 target_link_libraries(sds_sema PUBLIC sds_ast sds_model)
 
-add_library(sds_driver STATIC driver/driver.cpp)
-target_link_libraries(sds_driver PUBLIC sds_parse sds_sema)
+# The kernel ABI is a C header of the runtime's, shared by kernels and runtime.
+add_library(sds_abi INTERFACE)
+target_include_directories(sds_abi INTERFACE ${PROJECT_SOURCE_DIR}/runtime)
+
+add_library(sds_ir STATIC ir/ir.cpp)
+target_link_libraries(sds_ir PUBLIC sds_support)
+
+add_library(sds_lower STATIC lower/lower.cpp)
+target_link_libraries(sds_lower PUBLIC sds_ir sds_model)
+
+add_library(sds_interp STATIC interp/interp.cpp)
+target_link_libraries(sds_interp PUBLIC sds_ir sds_abi)
+
+# LLVM is private to codegen + jit: two translation units, one target.
+find_package(LLVM 19.1 REQUIRED CONFIG)
+add_library(sds_jit STATIC codegen/codegen.cpp jit/jit.cpp)
+target_include_directories(sds_jit SYSTEM PRIVATE ${LLVM_INCLUDE_DIRS})
+separate_arguments(SDS_LLVM_DEFS NATIVE_COMMAND "${LLVM_DEFINITIONS}")
+target_compile_definitions(sds_jit PRIVATE ${SDS_LLVM_DEFS})
+target_link_libraries(sds_jit PUBLIC sds_ir sds_abi PRIVATE LLVM ${CMAKE_DL_LIBS})
+
+add_library(sds_driver STATIC driver/driver.cpp driver/cell_table.cpp driver/kernel_bench.cpp)
+target_link_libraries(sds_driver PUBLIC sds_parse sds_sema sds_lower sds_interp sds_jit)

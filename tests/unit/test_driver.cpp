@@ -262,3 +262,37 @@ TEST_CASE("driver: a clean runnable genome produces a runnable model", "[driver]
   CHECK(m->params[0].value == Approx(0.05));
   CHECK(m->shape.cells == 50);
 }
+
+TEST_CASE("driver: closed block comments anywhere are skipped; only an unclosed one is an error", "[driver]") {
+  TempDir tmp;
+  std::string ok = tmp.write("ok.genome",
+                             "/* leading */ protein A { diffusion = 0; /* inline */ decay = 0; }\n"
+                             "/**/ /***/ /* a ** b */ /*/ still a comment */\n"
+                             "/* spans\n   lines * / ** */\n"
+                             "gene g { when A > 0.5; } /* trailing */\n");
+  {
+    Driver d(DriverOptions{});
+    auto m = d.check(ok);
+    INFO(d.diagnostics().render_text());
+    REQUIRE(m);
+    CHECK(has_gene(*m, "g"));
+  }
+  std::string bad = tmp.write("bad.genome", "/* closed */ protein A { diffusion = 0; decay = 0; }\n/* open * /\n");
+  Driver d(DriverOptions{});
+  CHECK_FALSE(d.check(bad).has_value());
+  auto s = d.diagnostics().sorted();
+  REQUIRE(s.size() == 1);
+  CHECK(s[0].message == "unterminated comment ('/*' without '*/')");
+  CHECK(s[0].range.begin == SourcePos{2, 1});
+}
+
+TEST_CASE("driver: an empty or comment-only genome checks cleanly", "[driver]") {
+  TempDir tmp;
+  for (const char* text : {"", "\n\n", "// nothing\n", "/* nothing */"}) {
+    std::string f = tmp.write("e.genome", text);
+    Driver d(DriverOptions{});
+    INFO("text: '" << text << "'");
+    CHECK(d.check(f).has_value());
+    CHECK_FALSE(d.diagnostics().has_errors());
+  }
+}

@@ -25,6 +25,17 @@ foreach(golden ${SDS_GOLDEN_AST})
   set_tests_properties(golden/${name} PROPERTIES LABELS golden)
 endforeach()
 
+# --- golden diagnostics: the rendered text (source line, caret) of `sdsc check`;
+# every X.genome under golden/diagnostics with an X.stderr beside it ---
+file(GLOB_RECURSE SDS_GOLDEN_DIAG CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/golden/diagnostics/*.stderr)
+foreach(golden ${SDS_GOLDEN_DIAG})
+  string(REGEX REPLACE "\\.stderr$" ".genome" genome ${golden})
+  file(RELATIVE_PATH name ${CMAKE_CURRENT_SOURCE_DIR}/golden ${golden})
+  add_test(NAME golden/${name} COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/tools/golden.py
+           ${SDSC} ${golden} ${genome} --stderr check --color=never --error-limit=0)
+  set_tests_properties(golden/${name} PROPERTIES LABELS golden)
+endforeach()
+
 # --- error tests: genomes with `// expect error L:C text` ---
 file(GLOB_RECURSE SDS_ERROR_GENOMES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/errors/*.genome)
 foreach(genome ${SDS_ERROR_GENOMES})

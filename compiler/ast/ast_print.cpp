@@ -50,7 +50,17 @@ namespace {
 
 std::string fmt_number(double v) { return format_number(v); }
 
-std::string quote(const std::string& s) { return "\"" + s + "\""; }
+// A string as it would be written in a genome (so the text form is unambiguous).
+std::string quote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n') { out += "\\n"; continue; }
+    if (c == '\t') { out += "\\t"; continue; }
+    out += c;
+  }
+  return out + "\"";
+}
 
 class Printer {
  public:

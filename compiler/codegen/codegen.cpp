@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstddef>
 #include <map>
+#include <tuple>
 
 #include "abi/sds_kernel.h"
 #include "support/diagnostics.h"
@@ -227,7 +228,9 @@ class Codegen {
   llvm::Function* f_ = nullptr;
   llvm::Value* i_ = nullptr;  // the cell index (i64)
   std::vector<llvm::Value*> v_;
-  std::map<std::pair<Op, int32_t>, llvm::Value*> nbr_cache_;
+  // (op, protein, guard) -> value, so grad's components share one loop.
+  std::map<std::tuple<Op, int32_t, ir::Value>, llvm::Value*> nbr_cache_;
+  ir::Value guard_ = ir::kNone;
 
   llvm::Value* arg(const Slot& s) { return f_->getArg(slots_.at(s)); }
   llvm::Value* load(const Slot& s, llvm::Value* idx) {
@@ -294,8 +297,9 @@ class Codegen {
       case Op::GenePrev: return load_cell(Arr::GenePrev, in.index);
       case Op::IsTissue: return b_.CreateICmpEQ(load_cell(Arr::Tissue), b_.getInt32(static_cast<uint32_t>(in.index)));
       case Op::Random: return random(static_cast<uint64_t>(in.index));
-      case Op::NbrMean: case Op::NbrMax: case Op::NbrMin: return reduce(in.op, in.index);
-      case Op::GradX: case Op::GradY: case Op::GradZ: return grad(in.op, in.index);
+      case Op::NbrMean: case Op::NbrMax: case Op::NbrMin:
+      case Op::GradX: case Op::GradY: case Op::GradZ:
+        return guarded_neighbour(in);
       case Op::Neg: return b_.CreateFNeg(V(in.a));
       case Op::Add: return b_.CreateFAdd(V(in.a), V(in.b));
       case Op::Sub: return b_.CreateFSub(V(in.a), V(in.b));
@@ -401,9 +405,42 @@ class Codegen {
     return out;
   }
 
-  llvm::Value* reduce(Op op, int32_t p) {
-    auto key = std::make_pair(op, p);
+  // A neighbour loop under a guard runs in a conditional block; the result is
+  // 0 where the guard is false (ir.h).
+  llvm::Value* guarded_neighbour(const ir::Inst& in) {
+    auto key = std::make_tuple(in.op, in.index, in.a);
     if (nbr_cache_.count(key)) return nbr_cache_[key];
+    bool is_grad = in.op == Op::GradX || in.op == Op::GradY || in.op == Op::GradZ;
+    guard_ = in.a;
+    if (in.a == ir::kNone) return is_grad ? grad(in.op, in.index)[0] : reduce(in.op, in.index);
+    llvm::BasicBlock* pre = b_.GetInsertBlock();
+    auto* then = llvm::BasicBlock::Create(ctx_, "guarded", f_);
+    auto* merge = llvm::BasicBlock::Create(ctx_, "guarded.done", f_);
+    b_.CreateCondBr(V(in.a), then, merge);
+    b_.SetInsertPoint(then);
+    std::vector<llvm::Value*> vals;
+    std::vector<Op> ops;
+    if (is_grad) {
+      vals = grad(in.op, in.index);
+      ops = {Op::GradX, Op::GradY, Op::GradZ};
+    } else {
+      vals = {reduce(in.op, in.index)};
+      ops = {in.op};
+    }
+    llvm::BasicBlock* then_end = b_.GetInsertBlock();
+    b_.CreateBr(merge);
+    b_.SetInsertPoint(merge);
+    for (size_t c = 0; c < vals.size(); ++c) {
+      auto* phi = b_.CreatePHI(f64_, 2);
+      phi->addIncoming(c64(0), pre);
+      phi->addIncoming(vals[c], then_end);
+      nbr_cache_[std::make_tuple(ops[c], in.index, in.a)] = phi;
+    }
+    return nbr_cache_.at(key);
+  }
+
+  llvm::Value* reduce(Op op, int32_t p) {
+    auto key = std::make_tuple(op, p, guard_);
     Slot P{Arr::Protein, Out::Growth, p};
     double init = op == Op::NbrMean ? 0.0 : op == Op::NbrMax ? -HUGE_VAL : HUGE_VAL;
     auto res = nbr_loop({c64(init)}, [&](llvm::Value* j, const std::vector<llvm::Value*>& acc) {
@@ -418,13 +455,12 @@ class Codegen {
     llvm::Value* value = res[0];
     if (op == Op::NbrMean) value = b_.CreateFDiv(value, b_.CreateSIToFP(count, f64_));
     llvm::Value* r = b_.CreateSelect(b_.CreateICmpEQ(count, b_.getInt32(0)), own, value);
-    nbr_cache_[key] = r;
+    if (guard_ == ir::kNone) nbr_cache_[key] = r;
     return r;
   }
 
-  llvm::Value* grad(Op op, int32_t p) {
-    auto key = std::make_pair(op, p);
-    if (nbr_cache_.count(key)) return nbr_cache_[key];
+  // All components of grad(P) in one loop; returns {x, y, z} with `op`'s first.
+  std::vector<llvm::Value*> grad(Op op, int32_t p) {
     bool three = k_.dimensions == 3;
     Slot P{Arr::Protein, Out::Growth, p};
     llvm::Value* own = load(P, i_);
@@ -441,17 +477,22 @@ class Codegen {
       llvm::Value* len2 = b_.CreateFAdd(b_.CreateFAdd(b_.CreateFMul(dx, dx), b_.CreateFMul(dy, dy)), b_.CreateFMul(dz, dz));
       llvm::Value* len = intrinsic(llvm::Intrinsic::sqrt, {len2});
       llvm::Value* ok = b_.CreateFCmpOGT(len, c64(0));
-      llvm::Value* w = b_.CreateFSub(load(P, j), own);
+      llvm::Value* w = b_.CreateFDiv(b_.CreateFSub(load(P, j), own), len);
       std::vector<llvm::Value*> next;
       llvm::Value* d[3] = {dx, dy, dz};
       for (size_t c = 0; c < acc.size(); ++c)
-        next.push_back(b_.CreateSelect(ok, b_.CreateFAdd(acc[c], b_.CreateFMul(w, b_.CreateFDiv(d[c], len))), acc[c]));
+        next.push_back(b_.CreateSelect(ok, b_.CreateFAdd(acc[c], b_.CreateFMul(w, d[c])), acc[c]));
       return next;
     });
-    nbr_cache_[{Op::GradX, p}] = res[0];
-    nbr_cache_[{Op::GradY, p}] = res[1];
-    if (three) nbr_cache_[{Op::GradZ, p}] = res[2];
-    return nbr_cache_.at(key);
+    std::vector<llvm::Value*> comps{res[0], res[1], three ? res[2] : c64(0)};
+    if (guard_ == ir::kNone) {
+      nbr_cache_[std::make_tuple(Op::GradX, p, ir::kNone)] = comps[0];
+      nbr_cache_[std::make_tuple(Op::GradY, p, ir::kNone)] = comps[1];
+      nbr_cache_[std::make_tuple(Op::GradZ, p, ir::kNone)] = comps[2];
+      size_t first = op == Op::GradX ? 0 : op == Op::GradY ? 1 : 2;
+      return {comps[first]};
+    }
+    return comps;
   }
 };
 

@@ -24,7 +24,9 @@ double neighbours(Op op, int32_t p, const SdsCells& c, int64_t i, int dims) {
     if (b == e) return P[i];
     return op == Op::NbrMean ? acc / static_cast<double>(e - b) : acc;
   }
-  // grad: sum over neighbours of (P_j - P_i) * (x_j - x_i) / |x_j - x_i|.
+  // grad: sum over neighbours of (P_j - P_i) * (x_j - x_i) / |x_j - x_i|,
+  // computed as ((P_j - P_i) / |x_j - x_i|) * (x_j - x_i): one division per
+  // neighbour. The JIT computes exactly this, in this order.
   double g = 0;
   for (int32_t k = b; k < e; ++k) {
     int32_t j = c.nbr_index[k];
@@ -32,7 +34,7 @@ double neighbours(Op op, int32_t p, const SdsCells& c, int64_t i, int dims) {
     double len = std::sqrt(dx * dx + dy * dy + dz * dz);
     if (!(len > 0)) continue;
     double d = op == Op::GradX ? dx : op == Op::GradY ? dy : dz;
-    g += (P[j] - P[i]) * (d / len);
+    g += ((P[j] - P[i]) / len) * d;
   }
   return g;
 }
@@ -94,6 +96,10 @@ void interpret(const ir::Kernel& k, const SdsCells& cells, const SdsGlobals& glo
     for (size_t n = 0; n < k.insts.size(); ++n) {
       const ir::Inst& in = k.insts[n];
       int ar = ir::arity(in.op);
+      if (in.op >= Op::NbrMean && in.op <= Op::GradZ && in.a != ir::kNone && v[static_cast<size_t>(in.a)] == 0) {
+        v[n] = 0;  // guarded neighbour loop whose guard is false
+        continue;
+      }
       if (ar == 0) {
         v[n] = leaf(in, cells, globals, i, k.dimensions);
         continue;

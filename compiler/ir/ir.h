@@ -23,8 +23,11 @@ enum class Op : uint8_t {
   GenePrev,    // index: last step's activity
   IsTissue,    // index: tissue == index (bool)
   Random,      // index: call site; uniform [0, 1) from (seed, cell id, step, site)
-  NbrMean, NbrMax, NbrMin,  // index: protein; over neighbours (the cell's own value if none)
-  GradX, GradY, GradZ,      // index: protein; sum_j (P_j - P_i)(x_j - x_i)/|x_j - x_i|
+  // Neighbour reductions. index: the protein. Optional operand a, a guard
+  // (bool): where it is false the result is 0 and the loop is not run; lowering
+  // guards them with the condition under which an action's value matters.
+  NbrMean, NbrMax, NbrMin,  // over neighbours (the cell's own value if none)
+  GradX, GradY, GradZ,      // sum_j ((P_j - P_i) / |x_j - x_i|) * (x_j - x_i)
   // Arithmetic on f64.
   Neg, Add, Sub, Mul, Div, Pow, Min, Max, Abs, Exp, Log, Sqrt, Sin, Cos, Floor,
   // Comparisons: f64, f64 -> bool (ordered: false on NaN, except Ne).

@@ -43,6 +43,10 @@ class Lowering {
       Value a = activity[g], on = fired[g], is_active = active[g];
       auto scaled = [&](Value r) { return b_.select(is_active, b_.binary(Op::Mul, a, r), zero); };
       for (const model::Action& act : m_.genes[g].actions) {
+        // Rates matter where the gene is active; discrete actions where it fires.
+        bool discrete = act.kind == model::ActionKind::Divide || act.kind == model::ActionKind::Become ||
+                        act.kind == model::ActionKind::Set || act.kind == model::ActionKind::Die;
+        Guard guard(*this, discrete ? on : is_active);
         switch (act.kind) {
           case model::ActionKind::Produce:
           case model::ActionKind::Consume: {
@@ -115,6 +119,25 @@ class Lowering {
   ir::Kernel& k_;
   ir::Builder b_;
   std::vector<Value> field_cache_;
+  // The condition under which the expression being lowered matters (kNone:
+  // always). Neighbour loops are only run where it holds.
+  Value guard_ = ir::kNone;
+
+  struct Guard {
+    Lowering& l;
+    Value saved;
+    Guard(Lowering& lw, Value g) : l(lw), saved(lw.guard_) { lw.guard_ = g; }
+    ~Guard() { l.guard_ = saved; }
+  };
+
+  Value neighbour(Op op, int32_t protein) {
+    Value g = guard_;
+    if (g != ir::kNone && b_.at(g).op == Op::Const) {
+      if (b_.at(g).imm == 0) return b_.constant(0);
+      g = ir::kNone;
+    }
+    return b_.emit({op, ir::Type::F64, g, ir::kNone, ir::kNone, protein, 0});
+  }
 
   Value sum(Value acc, Value v) { return acc == ir::kNone ? v : b_.binary(Op::Add, acc, v); }
 
@@ -234,9 +257,9 @@ class Lowering {
       case B::Random: return b_.leaf(Op::Random, e.call_site);
       case B::Length: return length(vec(e.kids[0]));
       case B::Dot: return dot(vec(e.kids[0]), vec(e.kids[1]));
-      case B::Mean: return b_.leaf(Op::NbrMean, e.index);
-      case B::MaxNeighbour: return b_.leaf(Op::NbrMax, e.index);
-      case B::MinNeighbour: return b_.leaf(Op::NbrMin, e.index);
+      case B::Mean: return neighbour(Op::NbrMean, e.index);
+      case B::MaxNeighbour: return neighbour(Op::NbrMax, e.index);
+      case B::MinNeighbour: return neighbour(Op::NbrMin, e.index);
       case B::Normalize: case B::Grad: break;
     }
     SDS_CHECK(false, "lowering: a vector builtin in scalar position");
@@ -304,8 +327,8 @@ class Lowering {
       case model::Op::Cell: return position();
       case model::Op::Call:
         if (e.fn == model::Builtin::Grad) {
-          Value gz = k_.dimensions == 2 ? zero : b_.leaf(Op::GradZ, e.index);
-          return {b_.leaf(Op::GradX, e.index), b_.leaf(Op::GradY, e.index), gz};
+          Value gz = k_.dimensions == 2 ? zero : neighbour(Op::GradZ, e.index);
+          return {neighbour(Op::GradX, e.index), neighbour(Op::GradY, e.index), gz};
         }
         if (e.fn == model::Builtin::Normalize) {
           Vec3 v = vec(e.kids[0]);

@@ -301,8 +301,9 @@ class Builder {
   ast::ItemPtr param(G::ParamDeclContext* c) {
     auto p = named<ast::Param>(c, c->ID());
     p->value = expr(c->expr());
-    // `param p = v in [lo, hi];` arrives as an `in` expression: split it.
-    if (p->value->kind == ast::ExprKind::In) {
+    // `param p = v in [lo, hi];` arrives as an `in` expression: split it
+    // (but not `param p = (v in [lo, hi]);`, a bool; parentheses leave no node).
+    if (p->value->kind == ast::ExprKind::In && dynamic_cast<G::InExprContext*>(c->expr())) {
       ast::ExprPtr in = std::move(p->value);
       p->value = std::move(in->kids[0]);
       p->lo = std::move(in->kids[1]);

@@ -46,6 +46,10 @@ struct Symbol {
   Expr value;                           // Value: a module argument (constant expression)
 };
 
+// A module parameter whose argument was wrong (or missing): already reported,
+// so every use of it fails silently instead of repeating the error.
+bool poisoned(const Symbol* s) { return s && s->kind == SymKind::Value && s->value.type == Type::Error; }
+
 struct Env {
   Env* parent = nullptr;
   std::string prefix;  // for qualified names of what is declared here
@@ -168,9 +172,11 @@ class Sema {
     Env* env = new_env(nullptr, "", main.id, main_path);
     main_env_ = env;
     in_progress_.push_back(canonical(main_path));
+    import_sites_.push_back(SourceRange{});
     files_[canonical(main_path)] = env;
     elaborate(env, main.items, Where::Main);
     in_progress_.pop_back();
+    import_sites_.pop_back();
     check_world_and_embryo(main);
     check_unused_modules();
     check_field_cycles();
@@ -191,6 +197,7 @@ class Sema {
   std::deque<std::unique_ptr<Env>> envs_;
   std::map<std::string, Env*> files_;        // canonical path -> its scope
   std::vector<std::string> in_progress_;     // import chain, for cycles
+  std::vector<SourceRange> import_sites_;    // where each file of the chain was imported
   std::set<const ast::Module*> used_modules_;
   std::vector<std::pair<const ast::Module*, Env*>> all_modules_;
   std::vector<const ast::Module*> instantiating_;
@@ -379,20 +386,32 @@ class Sema {
     }
     ImportResolution res = resolve_import(env->path, imp, opt_.paths);
     SourceRange site = imp.is_path ? imp.path_range : imp.module.range;
+    // After a failed import its name is still bound (to nothing), so its uses
+    // do not each report "unknown name": the import's error says it all.
+    auto bind_failed = [&] {
+      Symbol s = sym(SymKind::Namespace);
+      declare(env, bind, imp.alias.empty() ? site : imp.alias_range, s);
+    };
     if (res.path.empty()) {
       std::string what = imp.is_path ? "\"" + imp.path + "\"" : "'" + imp.module.str() + "'";
       size_t d = diags_.error(site, "cannot find imported module " + what);
       std::string tried;
       for (const std::string& t : res.tried) tried += (tried.empty() ? "" : ", ") + t;
       diags_.note(d, site, "looked for: " + tried);
+      bind_failed();
       return;
     }
     for (size_t i = 0; i < in_progress_.size(); ++i) {
       if (in_progress_[i] != res.path) continue;
+      auto file_name = [](const std::string& p) { return fs::path(p).filename().string(); };
       std::string chain;
-      for (size_t k = i; k < in_progress_.size(); ++k) chain += fs::path(in_progress_[k]).filename().string() + " -> ";
-      chain += fs::path(res.path).filename().string();
-      diags_.error(site, "import cycle: " + chain);
+      for (size_t k = i; k < in_progress_.size(); ++k) chain += file_name(in_progress_[k]) + " -> ";
+      chain += file_name(res.path);
+      size_t d = diags_.error(site, "import cycle: " + chain);
+      for (size_t k = i + 1; k < in_progress_.size(); ++k)
+        if (import_sites_[k].valid())
+          diags_.note(d, import_sites_[k], file_name(in_progress_[k - 1]) + " imports " + file_name(in_progress_[k]) + " here");
+      bind_failed();
       return;
     }
     Env* ns = nullptr;
@@ -401,16 +420,28 @@ class Sema {
       ns = known->second;
     } else {
       const ast::File* f = loader_.load(res.path, site);
-      if (!f) return;
+      if (!f) {
+        bind_failed();
+        return;
+      }
       ns = new_env(nullptr, bind + ".", f->id, res.path);
       files_[res.path] = ns;
       in_progress_.push_back(res.path);
+      import_sites_.push_back(site);
       elaborate(ns, f->items, Where::Imported);
       in_progress_.pop_back();
+      import_sites_.pop_back();
+    }
+    SourceRange bind_range = imp.alias.empty() ? site : imp.alias_range;
+    auto again = env->names.find(bind);
+    if (again != env->names.end() && again->second.kind == SymKind::Namespace && again->second.ns == ns) {
+      size_t d = diags_.warning(bind_range, "'" + bind + "' is imported twice; the second import has no effect");
+      diags_.note(d, again->second.def, "first imported here");
+      return;
     }
     Symbol s = sym(SymKind::Namespace);
     s.ns = ns;
-    declare(env, bind, imp.alias.empty() ? site : imp.alias_range, s);
+    declare(env, bind, bind_range, s);
   }
 
   // --- module instances ---
@@ -552,7 +583,7 @@ class Sema {
         s.index = found->index;
         return s;
       }
-      if (e.kind != ast::ExprKind::Name || found) {
+      if (e.kind != ast::ExprKind::Name || (found && !poisoned(found))) {
         std::string got = found ? std::string("a ") + kind_name(found->kind) : "an expression";
         size_t d = diags_.error(e.range, "module argument of the wrong kind: parameter '" + p.name + "' of '" +
                                              mod.name + "' takes a " + kind + ", but this is " + got);
@@ -563,7 +594,7 @@ class Sema {
     }
     Type want = kind == "bool" ? Type::Bool : Type::Number;
     s.value = check(e, env, Ctx::Const, want);
-    expect(s.value, want, "module parameter '" + p.name + "'");
+    if (!expect(s.value, want, "module parameter '" + p.name + "'")) s.value = error_expr(e.range);
     return s;
   }
 
@@ -675,7 +706,7 @@ class Sema {
   // A name used as a target (produce X, become T, set s, grad(P), tissue T).
   const Symbol* target(Env* env, const ast::QualName& q, std::initializer_list<SymKind> kinds, const char* what) {
     const Symbol* s = lookup_path(env, q, what);
-    if (!s) return nullptr;
+    if (!s || poisoned(s)) return nullptr;
     for (SymKind k : kinds)
       if (s->kind == k) return s;
     size_t d = diags_.error(q.range, "'" + q.str() + "' is a " + kind_name(s->kind) + ", not a " + what);
@@ -907,7 +938,7 @@ class Sema {
 
   bool set_target(Env* env, const ast::QualName& q, int32_t& index, model::SetTarget& kind) {
     const Symbol* s = lookup_path(env, q, "state or protein");
-    if (!s) return false;
+    if (!s || poisoned(s)) return false;
     if (s->kind == SymKind::State || s->kind == SymKind::Protein) {
       index = s->index;
       kind = s->kind == SymKind::State ? model::SetTarget::State : model::SetTarget::Protein;
@@ -1049,9 +1080,16 @@ class Sema {
     names.push_back("cells");
     std::vector<const ast::Arg*> got(names.size(), nullptr);
     size_t pos = 0;
+    bool named_seen = false;
     for (const ast::Arg& a : e.args) {
       size_t k = pos;
+      if (a.name.empty() && named_seen) {
+        diags_.error(a.value->range, "positional argument after a named one; name it, e.g. '" +
+                                         (pos < names.size() ? names[pos] : names.back()) + " = ...'");
+        continue;
+      }
       if (!a.name.empty()) {
+        named_seen = true;
         k = std::find(names.begin(), names.end(), a.name) - names.begin();
         if (k == names.size()) {
           diags_.error(a.name_range, "'" + e.text + "' has no argument '" + a.name + "'; it takes " + join(names) +

@@ -7,15 +7,18 @@ a table and one JSON line:
 
   {"bench": "check", "results": [...], "linear_fit_r2": ..., "ms_per_kline": ...}
 
-Times include process start-up; it is measured on a one-line genome and
-reported as `startup_ms`, and `growth_ratio` compares the start-up-corrected
-microseconds per line of the largest genome with the smallest (about 1 when
-check time is linear in size). Any diagnostic from sdsc makes the benchmark fail.
+`ms` is wall time, `cpu_ms` the child's user+sys time (steadier on a busy
+machine). Times include process start-up, measured on a one-line genome
+(`startup_ms`); `growth_ratio` compares the start-up-corrected cpu microseconds
+per line of the largest genome with the smallest (about 1 when check time is
+linear in size) and `scaling_exponent` is k in cpu time ~ lines^k (1: linear,
+2: quadratic). Any diagnostic from sdsc makes the benchmark fail.
 
 usage: bench_check.py SDSC [--sizes 2500,5000,...] [--runs 5] [--workdir DIR]
 """
 import argparse
 import json
+import math
 import os
 import statistics
 import subprocess
@@ -30,21 +33,31 @@ import gen_genome  # noqa: E402
 DEFAULT_SIZES = [2500, 5000, 10000, 20000, 40000, 80000]
 
 
-def run_check(sdsc: str, path: str) -> float:
-    """One `sdsc check`; returns milliseconds. Fails loudly on any diagnostic."""
-    t0 = time.perf_counter()
-    p = subprocess.run([sdsc, "check", "--color=never", path], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    ms = (time.perf_counter() - t0) * 1000
-    if p.returncode != 0 or p.stdout or p.stderr:
-        sys.stderr.write(p.stdout.decode(errors="replace") + p.stderr.decode(errors="replace"))
+def run_check(sdsc: str, path: str):
+    """One `sdsc check`; returns (wall ms, cpu ms = user + sys of the child).
+    Fails loudly on any diagnostic."""
+    with tempfile.TemporaryFile() as out:
+        t0 = time.perf_counter()
+        p = subprocess.Popen([sdsc, "check", "--color=never", path], stdout=out, stderr=out)
+        _, status, ru = os.wait4(p.pid, 0)
+        wall = (time.perf_counter() - t0) * 1000
+        p.returncode = os.waitstatus_to_exitcode(status)
+        out.seek(0)
+        text = out.read().decode(errors="replace")
+    if p.returncode != 0 or text:
+        sys.stderr.write(text)
         sys.exit(f"bench_check: `sdsc check {path}` exited {p.returncode} with diagnostics; "
                  "the generated genome must check cleanly")
-    return ms
+    return wall, (ru.ru_utime + ru.ru_stime) * 1000
 
 
-def median_ms(sdsc: str, path: str, runs: int) -> float:
-    run_check(sdsc, path)  # warm-up: page cache, dynamic loader
-    return statistics.median(run_check(sdsc, path) for _ in range(runs))
+def measure(sdsc: str, path: str, runs: int, budget_ms: float):
+    """Median wall and cpu ms over at least `runs` runs (more for quick sizes,
+    up to about `budget_ms` of total time, at most 25 runs)."""
+    first, _ = run_check(sdsc, path)  # warm-up: page cache, dynamic loader
+    n = max(runs, min(25, int(budget_ms / max(first, 1.0))))
+    samples = [run_check(sdsc, path) for _ in range(n)]
+    return statistics.median(w for w, _ in samples), statistics.median(c for _, c in samples), n
 
 
 def linear_fit(xs, ys):
@@ -64,7 +77,9 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("sdsc", help="path to the sdsc executable")
     ap.add_argument("--sizes", default=",".join(map(str, DEFAULT_SIZES)), help="comma-separated line counts")
-    ap.add_argument("--runs", type=int, default=5, help="timed runs per size (the median is reported)")
+    ap.add_argument("--runs", type=int, default=5, help="minimum timed runs per size (the median is reported)")
+    ap.add_argument("--budget-ms", type=float, default=3000,
+                    help="quick sizes get more runs, up to about this much time per size (at most 25)")
     ap.add_argument("--workdir", help="where to write the genomes (default: a temp dir, removed after)")
     a = ap.parse_args()
     sizes = [int(s) for s in a.sizes.split(",") if s]
@@ -77,7 +92,7 @@ def main() -> int:
         tiny = os.path.join(work, "startup.genome")
         with open(tiny, "w") as f:
             f.write("protein P { diffusion = 0; decay = 0; }\n")
-        startup = median_ms(a.sdsc, tiny, a.runs)
+        startup, startup_cpu, _ = measure(a.sdsc, tiny, a.runs, a.budget_ms)
 
         results = []
         for n in sizes:
@@ -86,30 +101,43 @@ def main() -> int:
             with open(path, "w", encoding="utf-8") as f:
                 f.write(text)
             lines = text.count("\n")
-            ms = median_ms(a.sdsc, path, a.runs)
-            results.append({"lines": lines, "bytes": len(text.encode()), "ms": round(ms, 2),
-                            "us_per_line": round(ms * 1000 / lines, 3),
-                            "net_us_per_line": round(max(ms - startup, 0) * 1000 / lines, 3)})
+            ms, cpu, runs = measure(a.sdsc, path, a.runs, a.budget_ms)
+            results.append({"lines": lines, "bytes": len(text.encode()), "runs": runs, "ms": round(ms, 2),
+                            "cpu_ms": round(cpu, 2), "us_per_line": round(ms * 1000 / lines, 3),
+                            "net_cpu_us_per_line": round(max(cpu - startup_cpu, 0) * 1000 / lines, 3)})
 
     xs = [r["lines"] for r in results]
-    ys = [r["ms"] for r in results]
-    _, slope, r2 = linear_fit(xs, ys)
+    _, slope, r2 = linear_fit(xs, [r["ms"] for r in results])
+    _, cpu_slope, cpu_r2 = linear_fit(xs, [r["cpu_ms"] for r in results])
     small, large = results[0], results[-1]
-    growth = large["net_us_per_line"] / small["net_us_per_line"] if small["net_us_per_line"] > 0 else float("nan")
-    at_20k = next((r["ms"] for r in results if r["lines"] == 20000), None)
+    growth = (large["net_cpu_us_per_line"] / small["net_cpu_us_per_line"]
+              if small["net_cpu_us_per_line"] > 0 else float("nan"))
+    at_20k = next((r for r in results if r["lines"] == 20000), None)
+    # t ~ lines^k from a log-log fit of the start-up-corrected cpu time: k = 1 is
+    # linear, 2 quadratic. Unlike r^2 it is not dominated by the largest size.
+    pts = [(math.log(r["lines"]), math.log(r["net_cpu_us_per_line"] * r["lines"]))
+           for r in results if r["net_cpu_us_per_line"] > 0]
+    k = linear_fit([x for x, _ in pts], [y for _, y in pts])[1] if len(pts) >= 2 else float("nan")
+    linear = k < 1.15 and growth < 1.5
 
-    print(f"sdsc check: median of {a.runs} runs per size; start-up (one-line genome) {startup:.1f} ms")
-    print(f"{'lines':>8} {'bytes':>10} {'ms':>10} {'us/line':>9} {'net us/line':>12}")
+    print(f"sdsc check: median over >= {a.runs} runs per size; wall and cpu (user+sys) time")
+    print(f"start-up (one-line genome): {startup:.1f} ms wall, {startup_cpu:.1f} ms cpu")
+    print(f"{'lines':>8} {'bytes':>10} {'runs':>5} {'ms':>10} {'cpu ms':>10} {'us/line':>9} {'net cpu us/line':>16}")
     for r in results:
-        print(f"{r['lines']:>8} {r['bytes']:>10} {r['ms']:>10.2f} {r['us_per_line']:>9.2f} {r['net_us_per_line']:>12.2f}")
-    print(f"linear fit: {slope * 1000:.2f} ms per 1000 lines, r^2 = {r2:.5f}; "
-          f"net us/line {large['lines']} vs {small['lines']} lines: x{growth:.2f} "
-          f"({'linear' if growth < 1.5 and r2 > 0.99 else 'NOT linear'})")
-    if at_20k is not None:
-        print(f"20,000 lines: {at_20k:.1f} ms")
-    print(json.dumps({"bench": "check", "runs": a.runs, "startup_ms": round(startup, 2), "results": results,
+        print(f"{r['lines']:>8} {r['bytes']:>10} {r['runs']:>5} {r['ms']:>10.2f} {r['cpu_ms']:>10.2f} "
+              f"{r['us_per_line']:>9.2f} {r['net_cpu_us_per_line']:>16.2f}")
+    print(f"linear fit (wall): {slope * 1000:.2f} ms per 1000 lines, r^2 = {r2:.5f}; "
+          f"(cpu): {cpu_slope * 1000:.2f} ms per 1000 lines, r^2 = {cpu_r2:.5f}")
+    print(f"growth: net cpu us/line at {large['lines']} lines / at {small['lines']} lines = x{growth:.2f}"
+          f"; time ~ lines^{k:.3f} -> {'linear' if linear else 'NOT linear'}")
+    if at_20k:
+        print(f"20,000 lines: {at_20k['ms']:.1f} ms wall, {at_20k['cpu_ms']:.1f} ms cpu")
+    print(json.dumps({"bench": "check", "results": results,
                       "linear_fit_r2": round(r2, 5), "ms_per_kline": round(slope * 1000, 3),
-                      "check_20k_ms": at_20k, "growth_ratio": round(growth, 3)}))
+                      "cpu_linear_fit_r2": round(cpu_r2, 5), "cpu_ms_per_kline": round(cpu_slope * 1000, 3),
+                      "startup_ms": round(startup, 2), "startup_cpu_ms": round(startup_cpu, 2),
+                      "check_20k_ms": at_20k["ms"] if at_20k else None,
+                      "growth_ratio": round(growth, 3), "scaling_exponent": round(k, 3), "linear": linear}))
     return 0
 
 

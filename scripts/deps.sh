@@ -4,7 +4,7 @@ set -euo pipefail
 PKGS=(
   build-essential cmake ninja-build git python3
   antlr4 libantlr4-runtime-dev
-  llvm-19-dev clang-19 libclang-rt-19-dev
+  llvm-19 llvm-19-dev clang-19 libclang-rt-19-dev
   libeigen3-dev catch2 libcli11-dev libfmt-dev nlohmann-json3-dev libbenchmark-dev
 )
 missing=()

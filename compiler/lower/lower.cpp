@@ -153,9 +153,25 @@ class Lowering {
         if (b_.at(a).op != Op::BoolToF64) a = b_.emit({Op::BoolToF64, ir::Type::F64, c, ir::kNone, ir::kNone, 0, 0});
         return a;
       }
-      case model::Activation::Activity: return clamp(num(g.condition), b_.constant(0), b_.constant(1));
+      case model::Activation::Activity: {
+        Value v = num(g.condition);
+        Value zero = b_.constant(0), one = b_.constant(1);
+        return clamp(v, zero, one);
+      }
     }
     return b_.constant(1);
+  }
+
+  Value arith(Op op, const model::Expr& e) {
+    Value l = num(e.kids[0]);
+    Value r = num(e.kids[1]);
+    return b_.binary(op, l, r);
+  }
+
+  Value logic(Op op, const model::Expr& e) {
+    Value l = boolean(e.kids[0]);
+    Value r = boolean(e.kids[1]);
+    return b_.binary(op, l, r);
   }
 
   Value clamp(Value x, Value lo, Value hi) { return b_.binary(Op::Min, b_.binary(Op::Max, x, lo), hi); }
@@ -177,7 +193,11 @@ class Lowering {
   }
 
   Value dot(const Vec3& a, const Vec3& b) {
-    Value s = b_.binary(Op::Add, b_.binary(Op::Mul, a[0], b[0]), b_.binary(Op::Mul, a[1], b[1]));
+    // Operands are emitted in separate statements: C++ leaves the order of
+    // function arguments unspecified, and the IR must not depend on the compiler.
+    Value xx = b_.binary(Op::Mul, a[0], b[0]);
+    Value yy = b_.binary(Op::Mul, a[1], b[1]);
+    Value s = b_.binary(Op::Add, xx, yy);
     if (k_.dimensions == 3) s = b_.binary(Op::Add, s, b_.binary(Op::Mul, a[2], b[2]));
     return s;
   }
@@ -223,7 +243,10 @@ class Lowering {
 
   Value call(const model::Expr& e) {
     using B = model::Builtin;
-    auto arg = [&](size_t i) { return num(e.kids[i]); };
+    std::vector<Value> args;  // scalar arguments, emitted in order
+    if (e.fn != B::Length && e.fn != B::Dot && e.fn != B::Normalize)
+      for (const model::Expr& k : e.kids) args.push_back(num(k));
+    auto arg = [&](size_t i) { return args.at(i); };
     switch (e.fn) {
       case B::Min: return b_.binary(Op::Min, arg(0), arg(1));
       case B::Max: return b_.binary(Op::Max, arg(0), arg(1));
@@ -238,7 +261,9 @@ class Lowering {
       case B::Floor: return b_.unary(Op::Floor, arg(0));
       case B::Sigmoid: {
         Value one = b_.constant(1);
-        return b_.binary(Op::Div, one, b_.binary(Op::Add, one, b_.unary(Op::Exp, b_.unary(Op::Neg, arg(0)))));
+        Value neg = b_.unary(Op::Neg, arg(0));
+        Value ex = b_.unary(Op::Exp, neg);
+        return b_.binary(Op::Div, one, b_.binary(Op::Add, one, ex));
       }
       case B::Hill: {
         Value n = arg(2);
@@ -248,15 +273,25 @@ class Lowering {
       case B::Step: return b_.to_f64(b_.binary(Op::Ge, arg(0), arg(1)));
       case B::Smoothstep: {
         Value a = arg(0), bb = arg(1), x = arg(2);
-        Value t = clamp(b_.binary(Op::Div, b_.binary(Op::Sub, x, a), b_.binary(Op::Sub, bb, a)), b_.constant(0),
-                        b_.constant(1));
-        Value poly = b_.binary(Op::Mul, b_.binary(Op::Mul, t, t),
-                               b_.binary(Op::Sub, b_.constant(3), b_.binary(Op::Mul, b_.constant(2), t)));
-        return b_.select(b_.binary(Op::Eq, bb, a), b_.to_f64(b_.binary(Op::Ge, x, bb)), poly);
+        Value num_ = b_.binary(Op::Sub, x, a);
+        Value den = b_.binary(Op::Sub, bb, a);
+        Value q = b_.binary(Op::Div, num_, den);
+        Value zero = b_.constant(0), one = b_.constant(1), two = b_.constant(2), three = b_.constant(3);
+        Value t = clamp(q, zero, one);
+        Value tt = b_.binary(Op::Mul, t, t);
+        Value two_t = b_.binary(Op::Mul, two, t);
+        Value poly = b_.binary(Op::Mul, tt, b_.binary(Op::Sub, three, two_t));
+        Value same = b_.binary(Op::Eq, bb, a);
+        Value stepped = b_.to_f64(b_.binary(Op::Ge, x, bb));
+        return b_.select(same, stepped, poly);
       }
       case B::Random: return b_.leaf(Op::Random, e.call_site);
       case B::Length: return length(vec(e.kids[0]));
-      case B::Dot: return dot(vec(e.kids[0]), vec(e.kids[1]));
+      case B::Dot: {
+        Vec3 a = vec(e.kids[0]);
+        Vec3 b = vec(e.kids[1]);
+        return dot(a, b);
+      }
       case B::Mean: return neighbour(Op::NbrMean, e.index);
       case B::MaxNeighbour: return neighbour(Op::NbrMax, e.index);
       case B::MinNeighbour: return neighbour(Op::NbrMin, e.index);
@@ -280,19 +315,22 @@ class Lowering {
       case model::Op::State: return b_.leaf(Op::State, e.index);
       case model::Op::Field: return field(static_cast<size_t>(e.index));
       case model::Op::GeneActivity: return b_.leaf(Op::GenePrev, e.index);
-      case model::Op::GeneOn: return b_.binary(Op::Ge, b_.leaf(Op::GenePrev, e.index), b_.constant(0.5));
+      case model::Op::GeneOn: {
+        Value prev = b_.leaf(Op::GenePrev, e.index);
+        return b_.binary(Op::Ge, prev, b_.constant(0.5));
+      }
       case model::Op::Cell: return cell(e.cell);
       case model::Op::IsTissue: return b_.leaf(Op::IsTissue, e.index, ir::Type::Bool);
       case model::Op::Call: return call(e);
       case model::Op::Component: return vec(e.kids[0])[static_cast<size_t>(e.component)];
       case model::Op::Neg: return b_.unary(Op::Neg, num(e.kids[0]));
       case model::Op::Not: return b_.unary(Op::Not, boolean(e.kids[0]));
-      case model::Op::Or: return b_.binary(Op::Or, boolean(e.kids[0]), boolean(e.kids[1]));
-      case model::Op::And: return b_.binary(Op::And, boolean(e.kids[0]), boolean(e.kids[1]));
-      case model::Op::Lt: return b_.binary(Op::Lt, num(e.kids[0]), num(e.kids[1]));
-      case model::Op::Le: return b_.binary(Op::Le, num(e.kids[0]), num(e.kids[1]));
-      case model::Op::Gt: return b_.binary(Op::Gt, num(e.kids[0]), num(e.kids[1]));
-      case model::Op::Ge: return b_.binary(Op::Ge, num(e.kids[0]), num(e.kids[1]));
+      case model::Op::Or: return logic(Op::Or, e);
+      case model::Op::And: return logic(Op::And, e);
+      case model::Op::Lt: return arith(Op::Lt, e);
+      case model::Op::Le: return arith(Op::Le, e);
+      case model::Op::Gt: return arith(Op::Gt, e);
+      case model::Op::Ge: return arith(Op::Ge, e);
       case model::Op::Eq:
       case model::Op::Ne: {
         Op op = e.op == model::Op::Eq ? Op::Eq : Op::Ne;
@@ -301,14 +339,18 @@ class Lowering {
         if (b_.at(r).type == ir::Type::Bool) r = b_.to_f64(r);
         return b_.binary(op, l, r);
       }
-      case model::Op::Add: return b_.binary(Op::Add, num(e.kids[0]), num(e.kids[1]));
-      case model::Op::Sub: return b_.binary(Op::Sub, num(e.kids[0]), num(e.kids[1]));
-      case model::Op::Mul: return b_.binary(Op::Mul, num(e.kids[0]), num(e.kids[1]));
-      case model::Op::Div: return b_.binary(Op::Div, num(e.kids[0]), num(e.kids[1]));
-      case model::Op::Pow: return b_.binary(Op::Pow, num(e.kids[0]), num(e.kids[1]));
+      case model::Op::Add: return arith(Op::Add, e);
+      case model::Op::Sub: return arith(Op::Sub, e);
+      case model::Op::Mul: return arith(Op::Mul, e);
+      case model::Op::Div: return arith(Op::Div, e);
+      case model::Op::Pow: return arith(Op::Pow, e);
       case model::Op::In: {
         Value x = num(e.kids[0]);
-        return b_.binary(Op::And, b_.binary(Op::Ge, x, num(e.kids[1])), b_.binary(Op::Le, x, num(e.kids[2])));
+        Value lo = num(e.kids[1]);
+        Value hi = num(e.kids[2]);
+        Value above = b_.binary(Op::Ge, x, lo);
+        Value below = b_.binary(Op::Le, x, hi);
+        return b_.binary(Op::And, above, below);
       }
       case model::Op::Vec: break;
     }
@@ -327,8 +369,10 @@ class Lowering {
       case model::Op::Cell: return position();
       case model::Op::Call:
         if (e.fn == model::Builtin::Grad) {
+          Value gx = neighbour(Op::GradX, e.index);
+          Value gy = neighbour(Op::GradY, e.index);
           Value gz = k_.dimensions == 2 ? zero : neighbour(Op::GradZ, e.index);
-          return {neighbour(Op::GradX, e.index), neighbour(Op::GradY, e.index), gz};
+          return {gx, gy, gz};
         }
         if (e.fn == model::Builtin::Normalize) {
           Vec3 v = vec(e.kids[0]);

@@ -70,9 +70,8 @@ add_test(NAME arch/layering COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR
          -P ${CMAKE_CURRENT_SOURCE_DIR}/arch/check_layering.cmake)
 set_tests_properties(arch/layering PROPERTIES LABELS arch)
 
-if(SDS_FUZZ)
-  add_subdirectory(fuzz)
-endif()
+# fuzz/: the corpus replay test always; the libFuzzer target with SDS_FUZZ.
+add_subdirectory(fuzz)
 add_subdirectory(bench)
 # ... and the check does catch a violation (a fixture tree with three of them).
 add_test(NAME arch/layering-detects COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/arch/fixture_bad

@@ -29,6 +29,15 @@ class Driver : public FileLoader {
   // Parses and checks a genome and everything it imports.
   std::optional<model::Model> check(const std::string& path);
 
+  // The same two entry points for a genome held in memory (an editor buffer,
+  // a fuzzer's input). `path` names it in diagnostics and is where its
+  // relative imports are resolved from; nothing is read at that path.
+  const ast::File* parse_text(const std::string& path, std::string text);
+  std::optional<model::Model> check_text(const std::string& path, std::string text);
+  // Checks a file this driver parsed (so a caller can print its AST first);
+  // check(path) is parse(path) followed by this.
+  std::optional<model::Model> check_ast(const ast::File* f, const std::string& path);
+
   Diagnostics& diagnostics() { return diags_; }
   const SourceManager& sources() const { return sm_; }
 
@@ -38,6 +47,10 @@ class Driver : public FileLoader {
   // Reads a file as text into the source manager; reports at `site` (or with
   // no position for a file named on the command line) when it cannot.
   std::optional<FileId> read(const std::string& path, SourceRange site);
+  // Adds text to the source manager, reporting invalid UTF-8 and oversize text.
+  std::optional<FileId> add_text(const std::string& path, std::string text, SourceRange site);
+  // Parses a file already in the source manager; null after reporting why.
+  const ast::File* parse_id(FileId id);
 
   DriverOptions opt_;
   SourceManager sm_;

@@ -1,6 +1,7 @@
 #include "model/model.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "support/diagnostics.h"
@@ -33,9 +34,50 @@ const char* to_string(ShapeKind k) {
   return n[static_cast<int>(k)];
 }
 
+namespace {
+using Vec3 = std::array<double, 3>;
+
+// A constant vector expression ((a, b), v + w, normalize(v), ...) as three
+// components; a 2-component vector has z = 0, as a 2D world reads it. Same
+// meaning as lowering gives these operations (normalize of zero is zero).
+Vec3 eval_vec(const Expr& e, const std::vector<double>& p) {
+  auto v = [&](size_t i) { return eval_vec(e.kids[i], p); };
+  auto n = [&](size_t i) { return eval_const(e.kids[i], p); };
+  switch (e.op) {
+    case Op::Vec: return {n(0), n(1), e.kids.size() > 2 ? n(2) : 0.0};
+    case Op::Neg: { Vec3 a = v(0); return {-a[0], -a[1], -a[2]}; }
+    case Op::Add:
+    case Op::Sub: {
+      Vec3 a = v(0), b = v(1);
+      double s = e.op == Op::Add ? 1 : -1;
+      return {a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]};
+    }
+    case Op::Mul: {
+      bool vec_left = e.kids[0].type == Type::Vec;
+      Vec3 a = v(vec_left ? 0 : 1);
+      double f = n(vec_left ? 1 : 0);
+      return {a[0] * f, a[1] * f, a[2] * f};
+    }
+    case Op::Div: { Vec3 a = v(0); double f = n(1); return {a[0] / f, a[1] / f, a[2] / f}; }
+    case Op::Call:
+      if (e.fn == Builtin::Normalize) {
+        Vec3 a = v(0);
+        double len = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+        if (!(len > 0)) return {0, 0, 0};
+        return {a[0] / len, a[1] / len, a[2] / len};
+      }
+      break;
+    default: break;
+  }
+  SDS_CHECK(false, std::string("eval_const on a non-constant vector expression: ") + to_string(e.op));
+}
+}  // namespace
+
 double eval_const(const Expr& e, const std::vector<double>& p) {
   auto k = [&](size_t i) { return eval_const(e.kids[i], p); };
+  auto v = [&](size_t i) { return eval_vec(e.kids[i], p); };
   switch (e.op) {
+    case Op::Component: return v(0)[static_cast<size_t>(std::clamp(e.component, 0, 2))];
     case Op::Const: return e.value;
     case Op::Param: return p.at(static_cast<size_t>(e.index));
     case Op::Neg: return -k(0);
@@ -73,6 +115,14 @@ double eval_const(const Expr& e, const std::vector<double>& p) {
           return xn / (kn + xn);
         }
         case Builtin::Step: return k(0) >= k(1) ? 1 : 0;
+        case Builtin::Length: {
+          Vec3 a = v(0);
+          return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+        }
+        case Builtin::Dot: {
+          Vec3 a = v(0), b = v(1);
+          return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        }
         case Builtin::Smoothstep: {
           double a = k(0), b = k(1), x = k(2);
           double t = b == a ? (x >= b ? 1 : 0) : std::clamp((x - a) / (b - a), 0.0, 1.0);

@@ -239,31 +239,158 @@ class Codegen {
   }
   llvm::Value* load_cell(Arr a, int32_t index = 0) { return load({a, Out::Growth, index}, i_); }
 
+  // --- stages: loop fission around neighbour loops ---
+  // A neighbour reduction is an inner loop with branches, which stops LLVM
+  // from vectorising the loop over cells. So the cell loop is split, per chunk
+  // of kChunk cells, into stages: even stages are straight-line (they
+  // vectorise, with libmvec for exp/log/pow); odd stages run the neighbour
+  // loops. Values that cross stages go through small stack arrays; constants
+  // and params are computed once, and plain loads of cell data are repeated in
+  // each stage that needs them rather than spilled.
+  static constexpr int64_t kChunk = 256;
+  std::vector<int> stage_;
+  std::vector<bool> spill_;
+  std::vector<llvm::Value*> scratch_, uniform_;
+  int max_stage_ = 0, cur_stage_ = 0;
+  llvm::Value* chunk_base_ = nullptr;
+  std::map<ir::Value, llvm::Value*> loop_memo_;  // remat leaves and spilled loads, per stage loop
+
+  static bool is_nbr(Op op) { return op >= Op::NbrMean && op <= Op::GradZ; }
+  static bool is_uniform(Op op) { return op == Op::Const || op == Op::Param || op == Op::Time || op == Op::Dt; }
+  static bool is_remat(Op op) { return ir::arity(op) == 0 && !is_nbr(op) && !is_uniform(op); }
+  bool staged(ir::Value x) const {
+    Op op = k_.insts[static_cast<size_t>(x)].op;
+    return !is_uniform(op) && !is_remat(op);
+  }
+
+  void plan_stages() {
+    size_t n = k_.insts.size();
+    stage_.assign(n, 0);
+    spill_.assign(n, false);
+    max_stage_ = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const ir::Inst& in = k_.insts[i];
+      if (!staged(static_cast<ir::Value>(i))) continue;
+      int s = 0;
+      for (ir::Value o : {in.a, in.b, in.c})
+        if (o != ir::kNone && staged(o)) s = std::max(s, stage_[static_cast<size_t>(o)]);
+      if (is_nbr(in.op)) s = s % 2 == 0 ? s + 1 : s + 2;
+      else if (s % 2 == 1) s += 1;
+      stage_[i] = s;
+      max_stage_ = std::max(max_stage_, s);
+    }
+    for (size_t i = 0; i < n; ++i) {
+      const ir::Inst& in = k_.insts[i];
+      if (!staged(static_cast<ir::Value>(i))) continue;
+      for (ir::Value o : {in.a, in.b, in.c})
+        if (o != ir::kNone && staged(o) && stage_[static_cast<size_t>(o)] != stage_[i]) spill_[static_cast<size_t>(o)] = true;
+    }
+  }
+
+  int store_stage(const ir::Store& st) const { return staged(st.value) ? stage_[static_cast<size_t>(st.value)] : 0; }
+
+  // Emits `for (i = lo; i < hi; ++i) body()`, assuming lo < hi.
+  template <class Body>
+  void cell_loop(llvm::Value* lo, llvm::Value* hi, const char* name, Body body) {
+    llvm::BasicBlock* pre = b_.GetInsertBlock();
+    auto* loop = llvm::BasicBlock::Create(ctx_, name, f_);
+    auto* done = llvm::BasicBlock::Create(ctx_, std::string(name) + ".done", f_);
+    b_.CreateBr(loop);
+    b_.SetInsertPoint(loop);
+    auto* phi = b_.CreatePHI(i64_, 2, "i");
+    phi->addIncoming(lo, pre);
+    i_ = phi;
+    loop_memo_.clear();
+    nbr_cache_.clear();
+    body();
+    llvm::Value* next = b_.CreateAdd(phi, llvm::ConstantInt::get(i64_, 1), "i.next", true, true);
+    phi->addIncoming(next, b_.GetInsertBlock());
+    b_.CreateCondBr(b_.CreateICmpSLT(next, hi), loop, done);
+    b_.SetInsertPoint(done);
+  }
+
+  void stage_body(int s) {
+    cur_stage_ = s;
+    for (size_t n = 0; n < k_.insts.size(); ++n) {
+      if (!staged(static_cast<ir::Value>(n)) || stage_[n] != s) continue;
+      v_[n] = inst(k_.insts[n]);
+      if (spill_[n]) b_.CreateStore(to_memory(v_[n]), scratch_slot(static_cast<ir::Value>(n)));
+    }
+    for (const ir::Store& st : k_.stores)
+      if (store_stage(st) == s) store(st);
+  }
+
+  llvm::Value* to_memory(llvm::Value* v) { return v->getType() == i1_ ? b_.CreateZExt(v, i8_) : v; }
+
+  llvm::Value* scratch_slot(ir::Value x) {
+    llvm::Type* t = k_.insts[static_cast<size_t>(x)].type == ir::Type::Bool ? i8_ : f64_;
+    llvm::Value* li = b_.CreateSub(i_, chunk_base_);
+    return b_.CreateInBoundsGEP(t, scratch_[static_cast<size_t>(x)], li);
+  }
+
   void emit_loop(llvm::Function* f) {
     f_ = f;
+    plan_stages();
     llvm::Value* begin = f->getArg(arg_params_ + 5);
     llvm::Value* end = f->getArg(arg_params_ + 6);
     auto* entry = llvm::BasicBlock::Create(ctx_, "entry", f);
-    auto* loop = llvm::BasicBlock::Create(ctx_, "cell", f);
     auto* exit = llvm::BasicBlock::Create(ctx_, "exit", f);
+    auto* start = llvm::BasicBlock::Create(ctx_, "start", f);
     b_.SetInsertPoint(entry);
-    b_.CreateCondBr(b_.CreateICmpSLT(begin, end), loop, exit);
-    b_.SetInsertPoint(loop);
-    auto* phi = b_.CreatePHI(i64_, 2, "i");
-    phi->addIncoming(begin, entry);
-    i_ = phi;
     v_.assign(k_.insts.size(), nullptr);
-    nbr_cache_.clear();
-    for (size_t n = 0; n < k_.insts.size(); ++n) v_[n] = inst(k_.insts[n]);
-    for (const ir::Store& s : k_.stores) store(s);
-    llvm::Value* next = b_.CreateAdd(phi, llvm::ConstantInt::get(i64_, 1), "i.next", true, true);
-    phi->addIncoming(next, b_.GetInsertBlock());
-    b_.CreateCondBr(b_.CreateICmpSLT(next, end), loop, exit);
+    uniform_.assign(k_.insts.size(), nullptr);
+    scratch_.assign(k_.insts.size(), nullptr);
+    for (size_t n = 0; n < k_.insts.size(); ++n)
+      if (is_uniform(k_.insts[n].op)) uniform_[n] = inst(k_.insts[n]);
+    for (size_t n = 0; n < k_.insts.size(); ++n)
+      if (spill_[n]) {
+        llvm::Type* t = k_.insts[n].type == ir::Type::Bool ? i8_ : f64_;
+        scratch_[n] = b_.CreateAlloca(llvm::ArrayType::get(t, kChunk));
+      }
+    b_.CreateCondBr(b_.CreateICmpSLT(begin, end), start, exit);
+    b_.SetInsertPoint(start);
+    if (max_stage_ == 0) {
+      // No neighbour loop: one straight loop over all cells.
+      chunk_base_ = begin;
+      cell_loop(begin, end, "cell", [&] { stage_body(0); });
+      b_.CreateBr(exit);
+    } else {
+      llvm::BasicBlock* pre = b_.GetInsertBlock();
+      auto* chunk = llvm::BasicBlock::Create(ctx_, "chunk", f_);
+      b_.CreateBr(chunk);
+      b_.SetInsertPoint(chunk);
+      auto* c = b_.CreatePHI(i64_, 2, "chunk.begin");
+      c->addIncoming(begin, pre);
+      llvm::Value* c_end = b_.CreateAdd(c, llvm::ConstantInt::get(i64_, kChunk));
+      llvm::Value* hi = b_.CreateSelect(b_.CreateICmpSLT(c_end, end), c_end, end);
+      chunk_base_ = c;
+      for (int s = 0; s <= max_stage_; ++s) cell_loop(c, hi, s % 2 ? "nbr.stage" : "stage", [&] { stage_body(s); });
+      c->addIncoming(c_end, b_.GetInsertBlock());
+      b_.CreateCondBr(b_.CreateICmpSLT(c_end, end), chunk, exit);
+    }
     b_.SetInsertPoint(exit);
     b_.CreateRetVoid();
   }
 
-  llvm::Value* V(ir::Value x) { return v_[static_cast<size_t>(x)]; }
+  llvm::Value* V(ir::Value x) {
+    size_t n = static_cast<size_t>(x);
+    if (uniform_[n]) return uniform_[n];
+    if (staged(x) && stage_[n] == cur_stage_ && v_[n]) return v_[n];
+    auto memo = loop_memo_.find(x);
+    if (memo != loop_memo_.end()) return memo->second;
+    llvm::Value* v;
+    if (!staged(x)) {
+      v = inst(k_.insts[n]);  // a plain load of cell data: repeat it here
+    } else {
+      SDS_CHECK(spill_[n], "codegen: a value crosses stages without a spill slot");
+      bool is_bool = k_.insts[n].type == ir::Type::Bool;
+      v = b_.CreateLoad(is_bool ? i8_ : f64_, scratch_slot(x));
+      if (is_bool) v = b_.CreateICmpNE(v, b_.getInt8(0));
+    }
+    loop_memo_[x] = v;
+    return v;
+  }
+
   llvm::Value* c64(double d) { return llvm::ConstantFP::get(f64_, d); }
 
   llvm::Value* intrinsic(llvm::Intrinsic::ID id, std::vector<llvm::Value*> args) {

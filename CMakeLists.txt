@@ -35,6 +35,7 @@ find_package(CLI11 REQUIRED)
 find_program(ANTLR4_TOOL antlr4 REQUIRED)
 
 add_subdirectory(compiler)
+add_subdirectory(runtime)
 add_subdirectory(cli)
 
 install(DIRECTORY stdlib/std DESTINATION ${SDS_STDLIB_INSTALL_DIR})

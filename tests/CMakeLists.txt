@@ -77,3 +77,9 @@ add_subdirectory(bench)
 add_test(NAME arch/layering-detects COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/arch/fixture_bad
          -P ${CMAKE_CURRENT_SOURCE_DIR}/arch/check_layering.cmake)
 set_tests_properties(arch/layering-detects PROPERTIES LABELS arch WILL_FAIL TRUE)
+
+# --- runtime tests: the complex, 2D topology, property tests (validate() after every op) ---
+file(GLOB SDS_RUNTIME_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/runtime/*.cpp)
+add_executable(sds_runtime_tests ${SDS_RUNTIME_TEST_SOURCES})
+target_link_libraries(sds_runtime_tests PRIVATE sds_topology sds_mesh Catch2::Catch2)
+catch_discover_tests(sds_runtime_tests PROPERTIES LABELS runtime)

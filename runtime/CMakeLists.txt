@@ -1,0 +1,15 @@
+# The runtime: the organism's complex and the operations on it. Never links the compiler.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# complex/: cells, simplices, incidence, invariants (validate()).
+add_library(sds_complex complex/complex.cpp complex/validate.cpp)
+target_include_directories(sds_complex PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sds_complex PUBLIC Eigen3::Eigen)
+
+# topology/: 2D flips, division, death, balancing.
+add_library(sds_topology topology/flip.cpp topology/divide.cpp topology/death.cpp)
+target_link_libraries(sds_topology PUBLIC sds_complex)
+
+# mesh/: initial embryos (structured triangulations) and smoothing.
+add_library(sds_mesh mesh/embryo.cpp)
+target_link_libraries(sds_mesh PUBLIC sds_complex)

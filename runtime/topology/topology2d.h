@@ -1,0 +1,83 @@
+// Topological operations on a 2D complex (seed report §4.2): edge flip (movement by edge
+// exchange), division (internal, on the boundary along/away), death, and mesh balancing.
+#pragma once
+
+#include "complex/complex.h"
+
+#include <Eigen/Core>
+
+namespace sds::topo2d {
+
+// Every operation checks before it mutates and returns false (changing nothing, except where
+// noted) when it cannot keep every invariant of spec §6; it never leaves the complex invalid.
+
+// --- edge flip (edge exchange, Figure 24) ---
+// Replaces the interior edge ab, shared by triangles (a,b,c) and (b,a,d), by the edge cd.
+// Refused for boundary edges, when cd is already an edge (a duplicate edge; this also forbids
+// taking a valence-3 interior cell to valence 2), or when a new triangle would not be
+// positively oriented (the quadrilateral acbd is not strictly convex).
+bool can_flip(const Complex& k, CellIndex a, CellIndex b);
+bool flip(Complex& k, CellIndex a, CellIndex b);
+
+// --- division (Figures 21-23) ---
+struct Division {
+  bool ok = false;
+  CellIndex fore = kNone;  // the new cell, placed along +direction (new id)
+  CellIndex aft = kNone;   // keeps the mother's slot and id
+};
+
+// Daughters get radius r * 2^(-1/2) (half the area each) and sit at c ± delta·dir, with delta
+// the largest of a few fractions of the daughter radius (capped by the distance to the
+// nearest neighbour) for which every new triangle is positively oriented.
+
+// Internal cell: its link cycle of n faces is split into two arcs. Following Figure 21 the fore
+// daughter gets the arc of floor(n/2) consecutive faces centred on the division direction
+// (faces f_1..f_floor(n/2) of the breadth-first order from the face f_1 the direction points
+// into) and the aft daughter the remaining ones; the split endpoints a, b get the new triangles
+// (a, fore, aft) and (fore, b, aft). If no such arc gives a valid geometry, less balanced arcs
+// are tried (still centred on the direction).
+Division divide_internal(Complex& k, CellIndex c, const Eigen::Vector2d& dir);
+// Boundary cell, division along the boundary (Figure 22): both daughters stay on the boundary;
+// the link path is split at one neighbour x, as equally as possible, and the new triangle
+// (daughter, x, daughter) joins them; the new boundary edge is fore-aft.
+Division divide_boundary_along(Complex& k, CellIndex c, const Eigen::Vector2d& dir);
+// Boundary cell, division away from the boundary (Figure 23, configuration c1): the fore
+// daughter moves inward (dir is turned to point inward) and becomes interior, taking a
+// contiguous arc of the link path; the aft daughter stays on the boundary.
+Division divide_boundary_away(Complex& k, CellIndex c, const Eigen::Vector2d& dir);
+// Dispatch: internal cells divide internally; boundary cells divide along the boundary when
+// dir is closer to the boundary tangent than to its normal, otherwise away (each falls back
+// to the other kind if it cannot be done).
+Division divide(Complex& k, CellIndex c, const Eigen::Vector2d& dir);
+// Without a direction: along the direction of least resistance, which we take to be the longest
+// principal axis of the cell's neighbourhood (the eigenvector of the largest eigenvalue of
+// sum u u^T over the offsets u to its neighbours): the daughters go where the tissue has room,
+// and the split cuts the neighbourhood across its long axis, as a short-axis division of a
+// stretched cell in a tissue (Hertwig's rule). Sign fixed (x > 0, else y > 0) for determinism.
+Eigen::Vector2d least_resistance_direction(const Complex& k, CellIndex c);
+Division divide(Complex& k, CellIndex c);
+
+// Outward unit normal of the boundary at a boundary cell (bisector of its exterior angle).
+Eigen::Vector2d boundary_normal(const Complex& k, CellIndex c);
+
+// --- death (Figure 26) ---
+// Internal cell: successive edge removal — flip the cell's edges (best-shaped valid flip first)
+// until its valence is 3, then remove it and merge its three triangles into one (if no edge can
+// flip, the dying cell first moves inside its star so that one can). Boundary cell:
+// flip away edges to neighbours that are themselves on the boundary (removing the star would
+// pinch them), then remove the cell with its triangles. On failure returns false; flips already
+// done remain (each leaves a valid complex).
+bool kill(Complex& k, CellIndex c);
+
+// --- mesh balancing ---
+// Flips interior edges toward a Delaunay triangulation: an edge is flipped when the two angles
+// opposite it sum to more than pi and the flip is valid. Repeats until no flip applies or
+// max_passes sweeps; returns the number of flips.
+int balance(Complex& k, int max_passes = 50);
+
+// Geometric tolerance used by every operation: a new triangle must have area at least
+// kMinRelativeArea times its longest edge squared.
+inline constexpr double kMinRelativeArea = 1e-9;
+bool well_shaped(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c);
+
+}  // namespace sds::topo2d

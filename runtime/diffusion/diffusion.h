@@ -1,0 +1,89 @@
+// Diffusion and decay of proteins between neighbouring cells (spec §5 step 2): a finite-volume
+// Laplacian over the cells' dual regions, solved implicitly so any D >= 0 is stable.
+#pragma once
+
+#include <Eigen/IterativeLinearSolvers>
+#include <Eigen/SparseCore>
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace sds::diffusion {
+
+// The discrete Laplacian of one geometry: symmetric non-negative edge weights w_ij in CSR
+// (each edge stored in both rows, columns sorted) and the dual measure V_i of every cell, so
+// (L P)_i = (1/V_i) Σ_j w_ij (P_j − P_i). Built once per step from positions and simplices.
+struct Operator {
+  int cells = 0;
+  std::vector<std::int32_t> row_start;  // cells + 1 entries
+  std::vector<std::int32_t> neighbour;  // row_start[cells] entries
+  std::vector<double> weight;           // w_ij >= 0, same layout as neighbour
+  std::vector<double> volume;           // V_i > 0 (dual area in 2D, dual volume in 3D)
+  // Diagnostics of the weight builder: edges whose cotangent weight came out negative
+  // (non-Delaunay interior edge, obtuse boundary angle) and were clamped to 0, and
+  // degenerate simplices (zero area/volume) that contributed nothing.
+  int clamped_edges = 0;
+  int degenerate_simplices = 0;
+
+  double total_volume() const;
+  double amount(std::span<const double> p) const;  // Σ V_i P_i
+};
+
+// 2D: cotangent weights w_ij = (cot α + cot β)/2 summed over the (one or two) triangles of
+// edge ij; V_i = mixed Voronoi area (Meyer et al. 2003: the Voronoi part of each incident
+// non-obtuse triangle, half/quarter of an obtuse one), so Σ V_i is the mesh area.
+// Negative edge weights are clamped to 0 (keeps the system an M-matrix: no new extrema, P
+// stays in [0,1]); the mesh maintenance stage's Delaunay flips make that rare inside.
+Operator build_operator_2d(std::span<const double> x, std::span<const double> y,
+                           std::span<const std::array<std::int32_t, 3>> triangles);
+
+// 3D: the P1 finite-element stiffness, w_ij = (1/6) Σ_tets l_kl cot θ_kl (θ_kl the dihedral
+// angle at the opposite edge kl), computed as −(a_i·a_j)/(9 vol) from the face area vectors;
+// V_i = a quarter of the volume of every incident tetrahedron. Negative weights clamped to 0.
+Operator build_operator_3d(std::span<const double> x, std::span<const double> y,
+                           std::span<const double> z,
+                           std::span<const std::array<std::int32_t, 4>> tetrahedra);
+
+struct Protein {
+  double diffusion = 0;  // D_P, length²/time, >= 0
+  double decay = 0;      // C_P, 1/time, >= 0
+};
+
+struct StepReport {
+  int iterations = 0;       // conjugate-gradient iterations
+  double residual = 0;      // relative residual |A p − b| / |b| at exit
+  double mass_fix = 0;      // relative amount correction applied after the solve (see .cpp)
+  int clamped_cells = 0;    // cells whose value was clamped to [0,1]
+};
+
+// One protein step of length dt, backward Euler in diffusion and decay, source explicit:
+//   (diag(V (1 + dt C)) + dt D W) P_new = V (P_old + dt source),   then clamp to [0,1],
+// W the weighted graph Laplacian of the operator. The matrix is symmetric positive
+// definite and an M-matrix, so for source = 0 and P_old in [0,1], P_new is in [0,1] and
+// (C = 0) Σ V P is conserved. Steady states are exact for any dt. source[i] is cell i's net
+// rate Σ a_g (produce − consume), length cells (empty = no source).
+// A Diffuser keeps the matrix, solver and vectors between calls: no allocation once warm.
+class Diffuser {
+ public:
+  // Sets the geometry for the following steps (call after every physics step).
+  void set_operator(const Operator& op);
+  // Advances p (length cells, read as the start-of-step values, updated in place).
+  StepReport step(std::span<double> p, std::span<const double> source, const Protein& protein,
+                  double dt);
+
+  double tolerance = 1e-14;  // CG relative residual target
+  int max_iterations = 0;    // 0: 4 * cells + 100
+
+ private:
+  const Operator* op_ = nullptr;
+  Eigen::SparseMatrix<double, Eigen::RowMajor, int> matrix_;
+  std::vector<int> diagonal_slot_;  // index into matrix_ values of each row's diagonal
+  Eigen::ConjugateGradient<Eigen::SparseMatrix<double, Eigen::RowMajor, int>,
+                           Eigen::Lower | Eigen::Upper, Eigen::DiagonalPreconditioner<double>>
+      solver_;
+  Eigen::VectorXd rhs_, guess_, solution_;
+};
+
+}  // namespace sds::diffusion

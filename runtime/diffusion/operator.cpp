@@ -1,0 +1,169 @@
+// Weight builders of the diffusion operator: cotangent weights and dual measures per simplex,
+// merged into a symmetric CSR of cell-to-cell weights.
+#include "diffusion/diffusion.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace sds::diffusion {
+namespace {
+
+struct EdgeWeight {
+  std::int32_t a, b;  // a < b
+  double w;
+};
+
+EdgeWeight edge(std::int32_t i, std::int32_t j, double w) {
+  return i < j ? EdgeWeight{i, j, w} : EdgeWeight{j, i, w};
+}
+
+// Sorts and merges per-simplex contributions, clamps negative sums to 0, and lays the
+// result out as a symmetric CSR with sorted columns.
+void assemble(std::vector<EdgeWeight>& contributions, Operator& op) {
+  std::sort(contributions.begin(), contributions.end(), [](const EdgeWeight& l, const EdgeWeight& r) {
+    return l.a != r.a ? l.a < r.a : l.b < r.b;
+  });
+  std::vector<EdgeWeight> edges;
+  edges.reserve(contributions.size() / 2 + 1);
+  for (const EdgeWeight& c : contributions) {
+    if (!edges.empty() && edges.back().a == c.a && edges.back().b == c.b)
+      edges.back().w += c.w;
+    else
+      edges.push_back(c);
+  }
+  op.row_start.assign(op.cells + 1, 0);
+  for (EdgeWeight& e : edges) {
+    if (e.w < 0) {
+      e.w = 0;
+      ++op.clamped_edges;
+    }
+    ++op.row_start[e.a + 1];
+    ++op.row_start[e.b + 1];
+  }
+  std::partial_sum(op.row_start.begin(), op.row_start.end(), op.row_start.begin());
+  op.neighbour.resize(op.row_start[op.cells]);
+  op.weight.resize(op.row_start[op.cells]);
+  // Edges sorted by (a, b): row r receives its columns < r (from edges (c, r)) before its
+  // columns > r (from edges (r, c)), each in increasing order, so every row ends up sorted.
+  std::vector<std::int32_t> fill(op.row_start.begin(), op.row_start.end() - 1);
+  for (const EdgeWeight& e : edges) {
+    op.neighbour[fill[e.a]] = e.b;
+    op.weight[fill[e.a]++] = e.w;
+    op.neighbour[fill[e.b]] = e.a;
+    op.weight[fill[e.b]++] = e.w;
+  }
+}
+
+// A cell outside every simplex (or only in degenerate ones) has no dual region; give it a
+// tiny positive measure so the system stays definite (it then only decays).
+void guard_volumes(Operator& op) {
+  double total = 0;
+  for (double v : op.volume) total += v;
+  const double floor = op.cells > 0 && total > 0 ? 1e-12 * total / op.cells : 1.0;
+  for (double& v : op.volume)
+    if (!(v > 0)) v = floor;
+}
+
+}  // namespace
+
+double Operator::total_volume() const {
+  return std::accumulate(volume.begin(), volume.end(), 0.0);
+}
+
+double Operator::amount(std::span<const double> p) const {
+  double sum = 0;
+  for (int i = 0; i < cells; ++i) sum += volume[i] * p[i];
+  return sum;
+}
+
+Operator build_operator_2d(std::span<const double> x, std::span<const double> y,
+                           std::span<const std::array<std::int32_t, 3>> triangles) {
+  Operator op;
+  op.cells = static_cast<int>(x.size());
+  op.volume.assign(op.cells, 0.0);
+  std::vector<EdgeWeight> contributions;
+  contributions.reserve(3 * triangles.size());
+  for (const auto& t : triangles) {
+    const double px[3] = {x[t[0]], x[t[1]], x[t[2]]};
+    const double py[3] = {y[t[0]], y[t[1]], y[t[2]]};
+    const double twice_area =
+        std::abs((px[1] - px[0]) * (py[2] - py[0]) - (py[1] - py[0]) * (px[2] - px[0]));
+    if (!(twice_area > 0)) {
+      ++op.degenerate_simplices;
+      continue;
+    }
+    double cot[3], len2_opposite[3];
+    bool obtuse_at[3];
+    for (int k = 0; k < 3; ++k) {  // corner k, opposite edge (k+1, k+2)
+      const int i = (k + 1) % 3, j = (k + 2) % 3;
+      const double ux = px[i] - px[k], uy = py[i] - py[k];
+      const double vx = px[j] - px[k], vy = py[j] - py[k];
+      const double dot = ux * vx + uy * vy;
+      cot[k] = dot / twice_area;  // |u × v| = twice the area
+      obtuse_at[k] = dot < 0;
+      len2_opposite[k] = (px[j] - px[i]) * (px[j] - px[i]) + (py[j] - py[i]) * (py[j] - py[i]);
+      contributions.push_back(edge(t[i], t[j], 0.5 * cot[k]));
+    }
+    const double area = 0.5 * twice_area;
+    const bool obtuse = obtuse_at[0] || obtuse_at[1] || obtuse_at[2];
+    for (int k = 0; k < 3; ++k) {
+      if (obtuse) {
+        op.volume[t[k]] += obtuse_at[k] ? area / 2 : area / 4;
+      } else {  // Voronoi part: the edges k–(k+1) and k–(k+2), each seen from its opposite corner
+        const int i = (k + 1) % 3, j = (k + 2) % 3;
+        op.volume[t[k]] += (len2_opposite[j] * cot[j] + len2_opposite[i] * cot[i]) / 8;
+      }
+    }
+  }
+  assemble(contributions, op);
+  guard_volumes(op);
+  return op;
+}
+
+Operator build_operator_3d(std::span<const double> x, std::span<const double> y,
+                           std::span<const double> z,
+                           std::span<const std::array<std::int32_t, 4>> tetrahedra) {
+  Operator op;
+  op.cells = static_cast<int>(x.size());
+  op.volume.assign(op.cells, 0.0);
+  std::vector<EdgeWeight> contributions;
+  contributions.reserve(6 * tetrahedra.size());
+  using V3 = std::array<double, 3>;
+  auto sub = [](const V3& a, const V3& b) { return V3{a[0] - b[0], a[1] - b[1], a[2] - b[2]}; };
+  auto cross = [](const V3& a, const V3& b) {
+    return V3{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+  };
+  auto dot = [](const V3& a, const V3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
+  for (const auto& t : tetrahedra) {
+    V3 p[4];
+    for (int k = 0; k < 4; ++k) p[k] = {x[t[k]], y[t[k]], z[t[k]]};
+    const double six_vol = std::abs(dot(sub(p[1], p[0]), cross(sub(p[2], p[0]), sub(p[3], p[0]))));
+    if (!(six_vol > 0)) {
+      ++op.degenerate_simplices;
+      continue;
+    }
+    // a[k]: area vector of the face opposite k (half the cross product); only products
+    // a_i·a_j enter, so a consistent (inward or outward) choice is all that matters.
+    V3 a[4];
+    for (int k = 0; k < 4; ++k) {
+      const V3& q0 = p[(k + 1) % 4];
+      const V3& q1 = p[(k + 2) % 4];
+      const V3& q2 = p[(k + 3) % 4];
+      V3 n = cross(sub(q1, q0), sub(q2, q0));
+      // orient every face normal away from its opposite vertex
+      if (dot(n, sub(q0, p[k])) < 0) n = {-n[0], -n[1], -n[2]};
+      a[k] = {0.5 * n[0], 0.5 * n[1], 0.5 * n[2]};
+    }
+    const double vol = six_vol / 6;
+    for (int i = 0; i < 4; ++i)
+      for (int j = i + 1; j < 4; ++j)
+        contributions.push_back(edge(t[i], t[j], -dot(a[i], a[j]) / (9 * vol)));
+    for (int k = 0; k < 4; ++k) op.volume[t[k]] += vol / 4;
+  }
+  assemble(contributions, op);
+  guard_volumes(op);
+  return op;
+}
+
+}  // namespace sds::diffusion

@@ -1,0 +1,289 @@
+// Forces, energy and the sub-stepped velocity-Verlet integrator for 2D and 3D complexes.
+#include "physics/physics.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sds::physics {
+namespace {
+
+template <int Dim>
+using Vec = std::array<double, Dim>;
+
+template <int Dim>
+Vec<Dim> load(const std::array<std::span<double>, Dim>& p, std::int32_t i) {
+  Vec<Dim> v;
+  for (int d = 0; d < Dim; ++d) v[d] = p[d][i];
+  return v;
+}
+
+template <int Dim>
+Vec<Dim> sub(const Vec<Dim>& a, const Vec<Dim>& b) {
+  Vec<Dim> v;
+  for (int d = 0; d < Dim; ++d) v[d] = a[d] - b[d];
+  return v;
+}
+
+template <int Dim>
+double norm(const Vec<Dim>& a) {
+  double s = 0;
+  for (int d = 0; d < Dim; ++d) s += a[d] * a[d];
+  return std::sqrt(s);
+}
+
+Vec<3> cross(const Vec<3>& a, const Vec<3>& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+
+// Signed measure of a simplex and its gradient with respect to each vertex.
+template <int Dim>
+struct Measure {
+  double value;
+  std::array<Vec<Dim>, Dim + 1> gradient;
+  double longest_edge;
+};
+
+Measure<2> measure(const std::array<Vec<2>, 3>& p) {
+  Measure<2> m;
+  m.value = 0.5 * ((p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]));
+  m.longest_edge = 0;
+  for (int k = 0; k < 3; ++k) {  // ∂A/∂p_k = ½ perp(p_{k+1} − p_{k+2}) for a ccw triangle
+    const Vec<2>& b = p[(k + 1) % 3];
+    const Vec<2>& c = p[(k + 2) % 3];
+    m.gradient[k] = {0.5 * (b[1] - c[1]), 0.5 * (c[0] - b[0])};
+    m.longest_edge = std::max(m.longest_edge, norm<2>(sub<2>(b, c)));
+  }
+  return m;
+}
+
+Measure<3> measure(const std::array<Vec<3>, 4>& p) {
+  Measure<3> m;
+  const Vec<3> b = sub<3>(p[1], p[0]), c = sub<3>(p[2], p[0]), d = sub<3>(p[3], p[0]);
+  const Vec<3> cd = cross(c, d), db = cross(d, b), bc = cross(b, c);
+  m.value = (b[0] * cd[0] + b[1] * cd[1] + b[2] * cd[2]) / 6;
+  for (int k = 0; k < 3; ++k) {
+    m.gradient[1][k] = cd[k] / 6;
+    m.gradient[2][k] = db[k] / 6;
+    m.gradient[3][k] = bc[k] / 6;
+    m.gradient[0][k] = -(cd[k] + db[k] + bc[k]) / 6;
+  }
+  m.longest_edge = 0;
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j) m.longest_edge = std::max(m.longest_edge, norm<3>(sub<3>(p[i], p[j])));
+  return m;
+}
+
+template <int Dim>
+std::array<Vec<Dim>, Dim + 1> corners(const Bodies<Dim>& bodies, const std::array<std::int32_t, Dim + 1>& s) {
+  std::array<Vec<Dim>, Dim + 1> p;
+  for (int k = 0; k <= Dim; ++k) p[k] = load<Dim>(bodies.position, s[k]);
+  return p;
+}
+
+template <int Dim>
+double rest_measure(const Bodies<Dim>& bodies, const std::array<std::int32_t, Dim + 1>& s) {
+  const auto r = [&](int k) { return bodies.radius[s[k]]; };
+  if constexpr (Dim == 2) {
+    return rest_area(r(0), r(1), r(2));
+  } else {
+    return rest_volume({r(0) + r(1), r(0) + r(2), r(0) + r(3), r(1) + r(2), r(1) + r(3), r(2) + r(3)});
+  }
+}
+
+template <int Dim>
+void rest_measures(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, std::vector<double>& rest) {
+  rest.resize(connectivity.simplices.size());
+  for (std::size_t s = 0; s < rest.size(); ++s) rest[s] = rest_measure<Dim>(bodies, connectivity.simplices[s]);
+}
+
+template <int Dim>
+void elastic_forces(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params,
+                    std::span<const double> rest, std::array<std::vector<double>, Dim>& force) {
+  for (const auto& e : connectivity.edges) {
+    const Vec<Dim> d = sub<Dim>(load<Dim>(bodies.position, e[1]), load<Dim>(bodies.position, e[0]));
+    const double length = norm<Dim>(d);
+    if (!(length > 0)) continue;  // coincident cells: no direction to push along
+    const double stretch = length - (bodies.radius[e[0]] + bodies.radius[e[1]]);
+    const double scale = 2 * params.kd * stretch / length;  // |F| = 2 kd stretch, along d
+    for (int k = 0; k < Dim; ++k) {
+      force[k][e[0]] += scale * d[k];
+      force[k][e[1]] -= scale * d[k];
+    }
+  }
+  for (std::size_t s = 0; s < connectivity.simplices.size(); ++s) {
+    const auto& simplex = connectivity.simplices[s];
+    const Measure<Dim> m = measure(corners<Dim>(bodies, simplex));
+    const double scale = -2 * params.kv * (m.value - rest[s]);
+    for (int v = 0; v <= Dim; ++v)
+      for (int k = 0; k < Dim; ++k) force[k][simplex[v]] += scale * m.gradient[v][k];
+  }
+}
+
+template <int Dim>
+double stiffness(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params,
+                 std::span<const double> rest, std::vector<double>& row) {
+  // Gershgorin on M⁻¹H: λ_max <= max_i (1/m_i) Σ_j ‖H_ij‖_∞. An edge's Hessian block is
+  // 2kd along the edge and 2kd (1 − L0/|e|) across it; ‖B‖_∞ <= √Dim ‖B‖_2.
+  const double root_dim = std::sqrt(static_cast<double>(Dim));
+  row.assign(bodies.mass.size(), 0.0);
+  for (const auto& e : connectivity.edges) {
+    const double length = norm<Dim>(sub<Dim>(load<Dim>(bodies.position, e[1]), load<Dim>(bodies.position, e[0])));
+    const double rest_length = bodies.radius[e[0]] + bodies.radius[e[1]];
+    const double across = length > 0 ? std::abs(1 - rest_length / length) : 1e6;
+    const double k = 2 * 2 * params.kd * std::max(1.0, across) * root_dim;  // diagonal + off-diagonal block
+    row[e[0]] += k;
+    row[e[1]] += k;
+  }
+  // A simplex's Hessian is 2kv g gᵀ + 2kv (vol − vol*) ∇²vol; the entries of ∇²vol are
+  // ½ (2D) or at most the longest edge / 6 (3D), a handful per row.
+  for (std::size_t s = 0; s < connectivity.simplices.size(); ++s) {
+    const auto& simplex = connectivity.simplices[s];
+    const Measure<Dim> m = measure(corners<Dim>(bodies, simplex));
+    double g_sum = 0;
+    for (int v = 0; v <= Dim; ++v)
+      for (int k = 0; k < Dim; ++k) g_sum += std::abs(m.gradient[v][k]);
+    const double curvature = Dim == 2 ? 1.0 : m.longest_edge;
+    for (int v = 0; v <= Dim; ++v) {
+      double g_max = 0;
+      for (int k = 0; k < Dim; ++k) g_max = std::max(g_max, std::abs(m.gradient[v][k]));
+      row[simplex[v]] += 2 * params.kv * (g_max * g_sum + std::abs(m.value - rest[s]) * curvature);
+    }
+  }
+  double bound = 0;
+  for (std::size_t i = 0; i < row.size(); ++i) bound = std::max(bound, row[i] / bodies.mass[i]);
+  return bound;
+}
+
+}  // namespace
+
+double rest_area(double ra, double rb, double rc) {
+  // Heron with sides rb+rc, ra+rc, ra+rb: s = ra+rb+rc and s − a = ra, etc.
+  return std::sqrt((ra + rb + rc) * ra * rb * rc);
+}
+
+double rest_volume(const std::array<double, 6>& l) {
+  // Cayley–Menger: 288 V² = det of the bordered matrix of squared distances.
+  const double d01 = l[0] * l[0], d02 = l[1] * l[1], d03 = l[2] * l[2];
+  const double d12 = l[3] * l[3], d13 = l[4] * l[4], d23 = l[5] * l[5];
+  double m[5][5] = {{0, 1, 1, 1, 1},
+                    {1, 0, d01, d02, d03},
+                    {1, d01, 0, d12, d13},
+                    {1, d02, d12, 0, d23},
+                    {1, d03, d13, d23, 0}};
+  double det = 1;  // Gaussian elimination with partial pivoting
+  for (int c = 0; c < 5; ++c) {
+    int pivot = c;
+    for (int r = c + 1; r < 5; ++r)
+      if (std::abs(m[r][c]) > std::abs(m[pivot][c])) pivot = r;
+    if (m[pivot][c] == 0) return 0;
+    if (pivot != c) {
+      for (int k = 0; k < 5; ++k) std::swap(m[c][k], m[pivot][k]);
+      det = -det;
+    }
+    det *= m[c][c];
+    for (int r = c + 1; r < 5; ++r) {
+      const double f = m[r][c] / m[c][c];
+      for (int k = c; k < 5; ++k) m[r][k] -= f * m[c][k];
+    }
+  }
+  return det > 0 ? std::sqrt(det / 288) : 0.0;
+}
+
+template <int Dim>
+Energy Physics<Dim>::energy(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params) {
+  Energy energy;
+  for (const auto& e : connectivity.edges) {
+    const double length = norm<Dim>(sub<Dim>(load<Dim>(bodies.position, e[1]), load<Dim>(bodies.position, e[0])));
+    const double stretch = length - (bodies.radius[e[0]] + bodies.radius[e[1]]);
+    energy.edges += params.kd * stretch * stretch;
+  }
+  for (const auto& s : connectivity.simplices) {
+    const double excess = measure(corners<Dim>(bodies, s)).value - rest_measure<Dim>(bodies, s);
+    energy.simplices += params.kv * excess * excess;
+  }
+  for (std::size_t i = 0; i < bodies.mass.size(); ++i) {
+    double v2 = 0;
+    for (int k = 0; k < Dim; ++k) v2 += bodies.velocity[k][i] * bodies.velocity[k][i];
+    energy.kinetic += 0.5 * bodies.mass[i] * v2;
+  }
+  return energy;
+}
+
+template <int Dim>
+void Physics<Dim>::add_elastic_forces(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
+                                      const Params& params, std::array<std::vector<double>, Dim>& force) {
+  std::vector<double> rest;
+  rest_measures<Dim>(bodies, connectivity, rest);
+  elastic_forces<Dim>(bodies, connectivity, params, rest, force);
+}
+
+template <int Dim>
+double Physics<Dim>::stiffness_bound(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
+                                     const Params& params) {
+  std::vector<double> rest, row;
+  rest_measures<Dim>(bodies, connectivity, rest);
+  return stiffness<Dim>(bodies, connectivity, params, rest, row);
+}
+
+template <int Dim>
+void Physics<Dim>::total_forces(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
+                                const Params& params) {
+  const std::size_t n = bodies.mass.size();
+  for (int k = 0; k < Dim; ++k) {
+    if (bodies.active_force[k].empty())
+      force_[k].assign(n, 0.0);
+    else
+      force_[k].assign(bodies.active_force[k].begin(), bodies.active_force[k].end());
+  }
+  elastic_forces<Dim>(bodies, connectivity, params, rest_, force_);
+}
+
+template <int Dim>
+StepReport Physics<Dim>::step(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
+                              const Params& params, double dt) {
+  constexpr int kReestimateEvery = 32;  // sub-steps between stiffness bounds
+  const std::size_t n = bodies.mass.size();
+  rest_measures<Dim>(bodies, connectivity, rest_);
+  total_forces(bodies, connectivity, params);  // F(x) at the start; then carried from sub-step to sub-step
+  StepReport report;
+  double remaining = dt;
+  while (remaining > 0 && !report.capped) {
+    const double lambda = stiffness<Dim>(bodies, connectivity, params, rest_, row_);
+    const double stable = lambda > 0 ? params.safety / std::sqrt(lambda) : remaining;
+    double count = std::ceil(remaining / stable);
+    if (report.substeps + count > params.max_substeps) {
+      count = std::max(1, params.max_substeps - report.substeps);
+      report.capped = true;
+    }
+    const double h = remaining / count;
+    const int batch = report.capped ? static_cast<int>(count) : std::min<int>(static_cast<int>(count), kReestimateEvery);
+    const double damp = 1 / (1 + h * params.damping);
+    for (int s = 0; s < batch; ++s) {
+      for (int k = 0; k < Dim; ++k) {  // half kick, drift
+        double* x = bodies.position[k].data();
+        double* v = bodies.velocity[k].data();
+        const double* f = force_[k].data();
+        for (std::size_t i = 0; i < n; ++i) {
+          v[i] += 0.5 * h * f[i] / bodies.mass[i];
+          x[i] += h * v[i];
+        }
+      }
+      total_forces(bodies, connectivity, params);
+      for (int k = 0; k < Dim; ++k) {  // half kick, then damping (only ever removes kinetic energy)
+        double* v = bodies.velocity[k].data();
+        const double* f = force_[k].data();
+        for (std::size_t i = 0; i < n; ++i) v[i] = (v[i] + 0.5 * h * f[i] / bodies.mass[i]) * damp;
+      }
+    }
+    report.substeps += batch;
+    report.substep = h;
+    remaining -= batch * h;
+    if (remaining < 1e-12 * dt) remaining = 0;
+  }
+  return report;
+}
+
+template class Physics<2>;
+template class Physics<3>;
+
+}  // namespace sds::physics

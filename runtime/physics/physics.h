@@ -1,0 +1,90 @@
+// Physics of the cells (spec §5 step 5, seed §4.3.1): Newtonian point masses with damping
+// under edge springs, simplex area/volume preservation and active forces; plain arrays in.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace sds::physics {
+
+// The cells' state as structure-of-arrays views; Dim = 2 (x, y) or 3 (x, y, z).
+template <int Dim>
+struct Bodies {
+  std::array<std::span<double>, Dim> position;
+  std::array<std::span<double>, Dim> velocity;
+  std::span<const double> mass;    // > 0
+  std::span<const double> radius;  // > 0; the rest length of edge ab is r_a + r_b
+  std::array<std::span<const double>, Dim> active_force;  // `move` forces; empty spans = none
+};
+
+// The complex's connectivity: every edge once, every simplex with positive orientation
+// (counter-clockwise triangles, positively oriented tetrahedra).
+template <int Dim>
+struct Connectivity {
+  std::span<const std::array<std::int32_t, 2>> edges;
+  std::span<const std::array<std::int32_t, Dim + 1>> simplices;
+};
+
+struct Params {
+  double kd = 1;       // edge stiffness in kd (|e| − (r_a + r_b))²
+  double kv = 1;       // simplex stiffness in kv (vol − vol*)²
+  double damping = 1;  // velocity damping rate (1/time), applied implicitly: v /= 1 + h·damping
+  double safety = 0.5;         // h <= safety / sqrt(λ_max(M⁻¹H)), λ_max bounded by Gershgorin
+                               // (velocity Verlet is stable below 2 / sqrt(λ_max))
+  int max_substeps = 1 << 22;  // hard cap; reported when hit
+};
+
+struct Energy {
+  double edges = 0;     // Σ kd (|e| − r_a − r_b)²
+  double simplices = 0; // Σ kv (vol − vol*)²
+  double kinetic = 0;   // Σ m |v|² / 2
+  double elastic() const { return edges + simplices; }
+  double total() const { return edges + simplices + kinetic; }
+};
+
+struct StepReport {
+  int substeps = 0;
+  double substep = 0;         // the sub-step length h
+  bool capped = false;        // max_substeps was hit (h then exceeds the stability bound)
+};
+
+// Preferred measure of a simplex whose edges have their rest lengths: Heron's formula in 2D,
+// sqrt((r_a+r_b+r_c) r_a r_b r_c); Cayley–Menger in 3D.
+double rest_area(double ra, double rb, double rc);
+double rest_volume(const std::array<double, 6>& edge_lengths);  // edges 01 02 03 12 13 23
+
+// Integrates the bodies over dt with velocity-Verlet (symplectic, kick-drift-kick) sub-steps
+// and implicit damping:  v += h/2 F(x)/m;  x += h v;  v += h/2 F(x)/m;  v /= 1 + h·damping,
+// so the velocity is synchronous with the positions and E + K sampled between steps has
+// only an O((hω)²) bounded error, never a drift (damping only removes kinetic energy).
+// F = −∇E + active force, the number of sub-steps chosen from a bound on the stiffest mode
+// every few sub-steps (the geometry changes within a step). A Physics object keeps its scratch arrays between calls.
+template <int Dim>
+class Physics {
+ public:
+  StepReport step(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
+                  const Params& params, double dt);
+  // Elastic and kinetic energy of the current state (for stats and tests).
+  static Energy energy(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
+                       const Params& params);
+  // Adds −∇E to force (Dim arrays, one value per cell).
+  static void add_elastic_forces(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
+                                 const Params& params, std::array<std::vector<double>, Dim>& force);
+  // Upper bound on the largest eigenvalue of M^{-1/2} H M^{-1/2} (H the Hessian of E).
+  static double stiffness_bound(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
+                                const Params& params);
+
+ private:
+  void total_forces(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params);
+
+  std::array<std::vector<double>, Dim> force_;
+  std::vector<double> rest_;  // preferred measure of every simplex (radii are fixed in a step)
+  std::vector<double> row_;   // per-cell Gershgorin row sums
+};
+
+extern template class Physics<2>;
+extern template class Physics<3>;
+
+}  // namespace sds::physics

@@ -1,0 +1,220 @@
+// Diffusion and decay (spec §5 step 2): conservation, bounds for any D, decay length of a
+// held source, uniform fields, in 2D and 3D.
+#include <catch2/catch.hpp>
+
+#include "diffusion/diffusion.h"
+#include "meshes.h"
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+using namespace sds;
+using diffusion::Diffuser;
+using diffusion::Operator;
+using diffusion::Protein;
+
+namespace {
+
+std::vector<double> random_field(int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<double> p(n);
+  for (double& v : p) v = u(rng);
+  return p;
+}
+
+Operator operator_of(const test::Mesh2& m) { return diffusion::build_operator_2d(m.x, m.y, m.triangles); }
+Operator operator_of(const test::Mesh3& m) { return diffusion::build_operator_3d(m.x, m.y, m.z, m.tetrahedra); }
+
+// Slope of the least-squares line through (x, log p) over the cells with x in [lo, hi].
+double decay_length(const std::vector<double>& x, const std::vector<double>& p, double lo, double hi) {
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (x[i] < lo || x[i] > hi) continue;
+    const double ly = std::log(p[i]);
+    n += 1;
+    sx += x[i];
+    sy += ly;
+    sxx += x[i] * x[i];
+    sxy += x[i] * ly;
+  }
+  const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  return -1 / slope;
+}
+
+}  // namespace
+
+TEST_CASE("2D operator: dual areas sum to the mesh area, weights symmetric and non-negative", "[sim][diffusion]") {
+  for (double jitter : {0.0, 0.3}) {
+    const test::Mesh2 m = test::grid(12, 9, 0.5, jitter, 7);
+    const Operator op = operator_of(m);
+    CHECK(op.total_volume() == Approx(11 * 0.5 * 8 * 0.5).epsilon(1e-12));
+    for (int i = 0; i < op.cells; ++i) {
+      CHECK(op.volume[i] > 0);
+      for (int e = op.row_start[i]; e < op.row_start[i + 1]; ++e) {
+        CHECK(op.weight[e] >= 0);
+        const int j = op.neighbour[e];
+        if (e > op.row_start[i]) CHECK(op.neighbour[e - 1] < j);
+        bool found = false;
+        for (int f = op.row_start[j]; f < op.row_start[j + 1]; ++f)
+          if (op.neighbour[f] == i) found = op.weight[f] == op.weight[e];
+        CHECK(found);
+      }
+    }
+    if (jitter == 0) CHECK(op.clamped_edges == 0);
+  }
+}
+
+TEST_CASE("2D operator reproduces the Laplacian of a quadratic on a regular grid", "[sim][diffusion]") {
+  // L(x² + y²) = 4 at interior cells (the cotangent Laplacian is exact on quadratics there).
+  const test::Mesh2 m = test::grid(9, 9, 0.25);
+  const Operator op = operator_of(m);
+  for (int i = 0; i < op.cells; ++i) {
+    const int gi = i % m.nx, gj = i / m.nx;
+    if (gi == 0 || gj == 0 || gi == m.nx - 1 || gj == m.ny - 1) continue;
+    double lap = 0;
+    const double fi = m.x[i] * m.x[i] + m.y[i] * m.y[i];
+    for (int e = op.row_start[i]; e < op.row_start[i + 1]; ++e) {
+      const int j = op.neighbour[e];
+      lap += op.weight[e] * (m.x[j] * m.x[j] + m.y[j] * m.y[j] - fi);
+    }
+    CHECK(lap / op.volume[i] == Approx(4).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("Diffusion conserves the amount to 1e-12 relative", "[sim][diffusion]") {
+  const test::Mesh2 m = test::grid(24, 16, 0.5, 0.35, 3);
+  const Operator op = operator_of(m);
+  Diffuser diffuser;
+  diffuser.set_operator(op);
+  double worst = 0;
+  for (double d : {0.0, 1e-3, 1.0, 1e3, 1e6}) {
+    for (double dt : {1e-3, 0.1, 10.0, 1e4}) {
+      std::vector<double> p = random_field(op.cells, 11);
+      const double before = op.amount(p);
+      for (int step = 0; step < 20; ++step) diffuser.step(p, {}, Protein{d, 0}, dt);
+      const double error = std::abs(op.amount(p) - before) / before;
+      worst = std::max(worst, error);
+      INFO("D = " << d << " dt = " << dt);
+      CHECK(error < 1e-12);
+    }
+  }
+  std::printf("[diffusion] worst relative amount error over D, dt: %.3g (clamped edges: %d)\n", worst,
+              op.clamped_edges);
+}
+
+TEST_CASE("Concentrations stay in [0,1] for any D and dt", "[sim][diffusion]") {
+  const test::Mesh2 m = test::grid(20, 20, 0.3, 0.4, 5);
+  const Operator op = operator_of(m);
+  Diffuser diffuser;
+  diffuser.set_operator(op);
+  std::vector<double> source(op.cells);
+  for (int i = 0; i < op.cells; ++i) source[i] = i % 7 == 0 ? 50.0 : i % 5 == 0 ? -30.0 : 0.0;
+  for (double d : {0.0, 1e-3, 1.0, 1e3, 1e6}) {
+    for (double dt : {1e-3, 1.0, 1e3}) {
+      for (double c : {0.0, 2.0}) {
+        std::vector<double> p(op.cells);
+        for (int i = 0; i < op.cells; ++i) p[i] = (i / 3) % 2;  // sharp 0/1 stripes
+        for (int step = 0; step < 10; ++step) {
+          diffuser.step(p, step % 2 ? std::span<const double>(source) : std::span<const double>(), Protein{d, c}, dt);
+          for (double v : p) {
+            INFO("D = " << d << " dt = " << dt << " C = " << c);
+            REQUIRE(v >= 0);
+            REQUIRE(v <= 1);
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("Pure diffusion needs no clamping: an M-matrix keeps values inside the initial range", "[sim][diffusion]") {
+  const test::Mesh2 m = test::grid(20, 20, 0.3, 0.4, 9);
+  const Operator op = operator_of(m);
+  Diffuser diffuser;
+  diffuser.set_operator(op);
+  std::vector<double> p(op.cells);
+  for (int i = 0; i < op.cells; ++i) p[i] = 0.2 + 0.6 * ((i / 4) % 2);
+  for (int step = 0; step < 10; ++step) {
+    diffuser.step(p, {}, Protein{5.0, 0}, 0.7);
+    for (double v : p) {
+      REQUIRE(v >= 0.2 - 1e-12);
+      REQUIRE(v <= 0.8 + 1e-12);
+    }
+  }
+}
+
+TEST_CASE("A uniform field stays uniform (and decays uniformly)", "[sim][diffusion]") {
+  const test::Mesh2 m = test::grid(15, 11, 1.0, 0.4, 2);
+  const Operator op = operator_of(m);
+  Diffuser diffuser;
+  diffuser.set_operator(op);
+  for (double c : {0.0, 0.5}) {
+    std::vector<double> p(op.cells, 0.37);
+    double expected = 0.37;
+    for (int step = 0; step < 10; ++step) {
+      diffuser.step(p, {}, Protein{3.0, c}, 0.2);
+      expected /= 1 + 0.2 * c;
+    }
+    for (double v : p) CHECK(v == Approx(expected).margin(1e-13));
+  }
+}
+
+TEST_CASE("A source held at 1 with decay gives exp(-d/lambda), lambda = sqrt(D/C) within 5%", "[sim][diffusion]") {
+  const double d = 4.0, c = 0.25, lambda = std::sqrt(d / c);  // λ = 4 cell spacings
+  for (double jitter : {0.0, 0.25}) {
+    const test::Mesh2 m = test::grid(161, 6, 1.0, jitter, 13);
+    const Operator op = operator_of(m);
+    Diffuser diffuser;
+    diffuser.set_operator(op);
+    std::vector<double> p(op.cells, 0.0);
+    for (int step = 0; step < 400; ++step) {
+      for (int i = 0; i < op.cells; ++i)
+        if (i % m.nx == 0) p[i] = 1;  // the source column
+      diffuser.step(p, {}, Protein{d, c}, 0.5);
+    }
+    for (int i = 0; i < op.cells; ++i)
+      if (i % m.nx == 0) p[i] = 1;
+    const double fitted = decay_length(m.x, p, 40, 120);  // the middle of the strip
+    std::printf("[diffusion] strip jitter %.2f: fitted lambda %.5f vs sqrt(D/C) %.5f (%.3f%%), clamped edges %d\n",
+                jitter, fitted, lambda, 100 * (fitted - lambda) / lambda, op.clamped_edges);
+    CHECK(std::abs(fitted - lambda) / lambda < 0.05);
+  }
+}
+
+TEST_CASE("3D operator: dual volumes sum to the volume; conservation, bounds and uniform fields", "[sim][diffusion]") {
+  const test::Mesh3 m = test::cube_grid(6, 5, 4, 0.5, 0.25, 4);
+  const Operator op = operator_of(m);
+  CHECK(op.total_volume() == Approx(5 * 4 * 3 * 0.125).epsilon(1e-12));
+  Diffuser diffuser;
+  diffuser.set_operator(op);
+  for (double d : {0.0, 1.0, 1e6}) {
+    std::vector<double> p = random_field(op.cells, 21);
+    const double before = op.amount(p);
+    for (int step = 0; step < 10; ++step) diffuser.step(p, {}, Protein{d, 0}, 1.0);
+    CHECK(std::abs(op.amount(p) - before) / before < 1e-12);
+    for (double v : p) CHECK((v >= 0 && v <= 1));
+  }
+  std::vector<double> p(op.cells, 0.6);
+  diffuser.step(p, {}, Protein{2.0, 0}, 1.0);
+  for (double v : p) CHECK(v == Approx(0.6).margin(1e-13));
+}
+
+TEST_CASE("3D: a held source on a bar decays with lambda = sqrt(D/C) within 5%", "[sim][diffusion]") {
+  const double d = 4.0, c = 0.25, lambda = std::sqrt(d / c);
+  const test::Mesh3 m = test::cube_grid(81, 3, 3, 1.0);
+  const Operator op = operator_of(m);
+  Diffuser diffuser;
+  diffuser.set_operator(op);
+  std::vector<double> p(op.cells, 0.0);
+  for (int step = 0; step < 300; ++step) {
+    for (int i = 0; i < op.cells; ++i)
+      if (m.x[i] == 0) p[i] = 1;
+    diffuser.step(p, {}, Protein{d, c}, 0.5);
+  }
+  const double fitted = decay_length(m.x, p, 20, 60);
+  std::printf("[diffusion] 3D bar: fitted lambda %.5f vs %.5f (%.3f%%)\n", fitted, lambda,
+              100 * (fitted - lambda) / lambda);
+  CHECK(std::abs(fitted - lambda) / lambda < 0.05);
+}

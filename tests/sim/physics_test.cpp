@@ -1,0 +1,234 @@
+// Physics (spec §5 step 5): forces are the gradient of the energy, perturbed meshes relax to
+// rest lengths and areas, damping never adds energy, stiff or long steps stay stable, and
+// active forces move the organism.
+#include <catch2/catch.hpp>
+
+#include "meshes.h"
+#include "physics/physics.h"
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+using namespace sds;
+using physics::Params;
+using physics::Physics;
+
+namespace {
+
+// A 2D organism: the mesh plus the per-cell arrays the physics reads and writes.
+struct Organism2 {
+  test::Mesh2 mesh;
+  std::vector<double> vx, vy, mass, radius, fx, fy;
+
+  explicit Organism2(test::Mesh2 m, double r) : mesh(std::move(m)) {
+    const std::size_t n = mesh.x.size();
+    vx.assign(n, 0);
+    vy.assign(n, 0);
+    mass.assign(n, 1);
+    radius.assign(n, r);
+  }
+  physics::Bodies<2> bodies() {
+    return {{mesh.x, mesh.y}, {vx, vy}, mass, radius, {std::span<const double>(fx), std::span<const double>(fy)}};
+  }
+  physics::Connectivity<2> connectivity() const { return {mesh.edges, mesh.triangles}; }
+  void perturb(double amount, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-amount, amount);
+    for (std::size_t i = 0; i < mesh.x.size(); ++i) {
+      mesh.x[i] += u(rng);
+      mesh.y[i] += u(rng);
+    }
+  }
+  double centroid_x() const { return mean(mesh.x); }
+  double centroid_y() const { return mean(mesh.y); }
+  static double mean(const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x;
+    return s / v.size();
+  }
+};
+
+// Largest relative deviation of edge lengths from r_a + r_b and of areas from the rest area.
+std::pair<double, double> residuals(const Organism2& o) {
+  double edge = 0, area = 0;
+  for (const auto& e : o.mesh.edges) {
+    const double l = std::hypot(o.mesh.x[e[1]] - o.mesh.x[e[0]], o.mesh.y[e[1]] - o.mesh.y[e[0]]);
+    const double rest = o.radius[e[0]] + o.radius[e[1]];
+    edge = std::max(edge, std::abs(l - rest) / rest);
+  }
+  for (const auto& t : o.mesh.triangles) {
+    const auto& x = o.mesh.x;
+    const auto& y = o.mesh.y;
+    const double a = 0.5 * ((x[t[1]] - x[t[0]]) * (y[t[2]] - y[t[0]]) - (y[t[1]] - y[t[0]]) * (x[t[2]] - x[t[0]]));
+    const double rest = physics::rest_area(o.radius[t[0]], o.radius[t[1]], o.radius[t[2]]);
+    area = std::max(area, std::abs(a - rest) / rest);
+  }
+  return {edge, area};
+}
+
+}  // namespace
+
+TEST_CASE("Rest measures: Heron and Cayley-Menger", "[sim][physics]") {
+  CHECK(physics::rest_area(1, 1, 1) == Approx(std::sqrt(3.0)));  // equilateral, side 2
+  CHECK(physics::rest_area(1, 2, 3) == Approx(std::sqrt(6.0 * 6.0)));
+  const double s = 2;  // regular tetrahedron of side 2: s³ / (6√2)
+  CHECK(physics::rest_volume({s, s, s, s, s, s}) == Approx(s * s * s / (6 * std::sqrt(2.0))));
+  // the corner of a unit cube: edges 1, 1, 1 at the corner and √2 across
+  CHECK(physics::rest_volume({1, 1, 1, std::sqrt(2.0), std::sqrt(2.0), std::sqrt(2.0)}) == Approx(1.0 / 6));
+}
+
+TEST_CASE("Elastic forces are minus the energy gradient (2D and 3D)", "[sim][physics]") {
+  Params params;
+  params.kd = 1.3;
+  params.kv = 0.7;
+  {
+    Organism2 o(test::grid(5, 4, 1.0, 0.3, 8), 0.45);
+    o.perturb(0.1, 3);
+    std::array<std::vector<double>, 2> f{std::vector<double>(o.mesh.size()), std::vector<double>(o.mesh.size())};
+    Physics<2>::add_elastic_forces(o.bodies(), o.connectivity(), params, f);
+    const double eps = 1e-6;
+    for (int i = 0; i < o.mesh.size(); ++i)
+      for (int k = 0; k < 2; ++k) {
+        double& c = k == 0 ? o.mesh.x[i] : o.mesh.y[i];
+        const double c0 = c;
+        c = c0 + eps;
+        const double ep = Physics<2>::energy(o.bodies(), o.connectivity(), params).elastic();
+        c = c0 - eps;
+        const double em = Physics<2>::energy(o.bodies(), o.connectivity(), params).elastic();
+        c = c0;
+        CHECK(f[k][i] == Approx(-(ep - em) / (2 * eps)).margin(1e-6));
+      }
+  }
+  {
+    test::Mesh3 m = test::cube_grid(3, 3, 2, 1.0, 0.2, 5);
+    const std::size_t n = m.x.size();
+    std::vector<double> vx(n), vy(n), vz(n), mass(n, 1), radius(n, 0.6);
+    std::vector<std::array<std::int32_t, 2>> edges;
+    for (const auto& t : m.tetrahedra)
+      for (int a = 0; a < 4; ++a)
+        for (int b = a + 1; b < 4; ++b) edges.push_back({std::min(t[a], t[b]), std::max(t[a], t[b])});
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    physics::Bodies<3> bodies{{m.x, m.y, m.z}, {vx, vy, vz}, mass, radius, {}};
+    physics::Connectivity<3> conn{edges, m.tetrahedra};
+    std::array<std::vector<double>, 3> f{std::vector<double>(n), std::vector<double>(n), std::vector<double>(n)};
+    Physics<3>::add_elastic_forces(bodies, conn, params, f);
+    const double eps = 1e-6;
+    for (std::size_t i = 0; i < n; ++i)
+      for (int k = 0; k < 3; ++k) {
+        double& c = k == 0 ? m.x[i] : k == 1 ? m.y[i] : m.z[i];
+        const double c0 = c;
+        c = c0 + eps;
+        const double ep = Physics<3>::energy(bodies, conn, params).elastic();
+        c = c0 - eps;
+        const double em = Physics<3>::energy(bodies, conn, params).elastic();
+        c = c0;
+        CHECK(f[k][i] == Approx(-(ep - em) / (2 * eps)).margin(1e-6));
+      }
+  }
+}
+
+TEST_CASE("A perturbed lattice relaxes to rest lengths and areas", "[sim][physics]") {
+  Organism2 o(test::lattice(10, 10, 2.0), 1.0);
+  for (const auto& t : o.mesh.triangles) {  // the fixture is counter-clockwise
+    const auto& x = o.mesh.x;
+    const auto& y = o.mesh.y;
+    REQUIRE((x[t[1]] - x[t[0]]) * (y[t[2]] - y[t[0]]) - (y[t[1]] - y[t[0]]) * (x[t[2]] - x[t[0]]) > 0);
+  }
+  o.perturb(0.3, 17);
+  const auto [edge0, area0] = residuals(o);
+  Params params{.kd = 1, .kv = 1, .damping = 2};
+  Physics<2> physics;
+  for (int step = 0; step < 400; ++step) physics.step(o.bodies(), o.connectivity(), params, 0.25);
+  const auto [edge, area] = residuals(o);
+  const double energy = Physics<2>::energy(o.bodies(), o.connectivity(), params).total();
+  std::printf("[physics] relaxation: max edge residual %.3g -> %.3g, max area residual %.3g -> %.3g, energy %.3g\n",
+              edge0, edge, area0, area, energy);
+  CHECK(edge < 1e-6);
+  CHECK(area < 1e-6);
+}
+
+TEST_CASE("Elastic plus kinetic energy never increases under damping", "[sim][physics]") {
+  for (double damping : {0.1, 1.0, 10.0}) {
+    Organism2 o(test::lattice(9, 8, 2.0), 1.0);
+    o.perturb(0.5, 23);
+    Params params{.kd = 2, .kv = 0.5, .damping = damping};
+    Physics<2> physics;
+    double previous = Physics<2>::energy(o.bodies(), o.connectivity(), params).total();
+    const double initial = previous;
+    double worst_rise = 0;  // largest relative rise of the energy over one step
+    for (int step = 0; step < 600; ++step) {
+      physics.step(o.bodies(), o.connectivity(), params, 0.1);
+      const double energy = Physics<2>::energy(o.bodies(), o.connectivity(), params).total();
+      worst_rise = std::max(worst_rise, (energy - previous) / initial);
+      previous = energy;
+    }
+    std::printf("[physics] damping %.1f: energy %.4g -> %.3g, worst one-step rise %.3g of the initial\n", damping,
+                initial, previous, worst_rise);
+    CHECK(worst_rise <= 1e-9);
+    CHECK(previous < 1e-2 * initial);
+  }
+}
+
+TEST_CASE("Huge stiffness or a huge dt does not blow up (sub-steps)", "[sim][physics]") {
+  struct Case {
+    double k, dt;
+    int steps;
+  };
+  for (Case c : {Case{1e8, 0.05, 2}, Case{1.0, 1e3, 2}}) {
+    Organism2 o(test::lattice(8, 8, 2.0), 1.0);
+    o.perturb(0.3, 29);
+    Params params{.kd = c.k, .kv = c.k, .damping = 1};
+    Physics<2> physics;
+    const double initial = Physics<2>::energy(o.bodies(), o.connectivity(), params).elastic();
+    physics::StepReport report;
+    for (int step = 0; step < c.steps; ++step) report = physics.step(o.bodies(), o.connectivity(), params, c.dt);
+    const physics::Energy energy = Physics<2>::energy(o.bodies(), o.connectivity(), params);
+    std::printf("[physics] k %.0e dt %.0e: %d sub-steps per step (h %.3g), energy %.3g -> %.3g\n", c.k, c.dt,
+                report.substeps, report.substep, initial, energy.total());
+    CHECK_FALSE(report.capped);
+    CHECK(std::isfinite(energy.total()));
+    CHECK(energy.total() <= initial);
+  }
+}
+
+TEST_CASE("An active force moves the centroid in its direction", "[sim][physics]") {
+  Organism2 o(test::lattice(6, 6, 2.0), 1.0);
+  const double dir_x = 0.6, dir_y = -0.8;
+  o.fx.assign(o.mesh.size(), 0);
+  o.fy.assign(o.mesh.size(), 0);
+  for (int i = 0; i < o.mesh.size(); i += 3) {  // a third of the cells pull
+    o.fx[i] = 0.5 * dir_x;
+    o.fy[i] = 0.5 * dir_y;
+  }
+  const double x0 = o.centroid_x(), y0 = o.centroid_y();
+  Params params{.kd = 1, .kv = 1, .damping = 1};
+  Physics<2> physics;
+  for (int step = 0; step < 50; ++step) physics.step(o.bodies(), o.connectivity(), params, 0.1);
+  const double dx = o.centroid_x() - x0, dy = o.centroid_y() - y0;
+  const double along = dx * dir_x + dy * dir_y, across = std::abs(-dx * dir_y + dy * dir_x);
+  std::printf("[physics] active force: centroid moved %.4g along, %.3g across\n", along, across);
+  CHECK(along > 0.1);
+  CHECK(across < 1e-9 + 1e-6 * along);
+  const auto [edge, area] = residuals(o);
+  CHECK(edge < 0.1);  // pulled, not torn
+}
+
+TEST_CASE("3D: a perturbed tetrahedron relaxes to its rest lengths and volume", "[sim][physics]") {
+  std::vector<double> x{0, 2, 1, 1}, y{0, 0, 1.7320508075688772, 0.5773502691896257}, z{0, 0, 0, 1.632993161855452};
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  for (int i = 0; i < 4; ++i) x[i] += u(rng), y[i] += u(rng), z[i] += u(rng);
+  std::vector<double> vx(4), vy(4), vz(4), mass(4, 1), radius(4, 1);
+  std::vector<std::array<std::int32_t, 2>> edges{{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+  std::vector<std::array<std::int32_t, 4>> tets{{0, 1, 2, 3}};
+  physics::Bodies<3> bodies{{x, y, z}, {vx, vy, vz}, mass, radius, {}};
+  physics::Connectivity<3> conn{edges, tets};
+  Params params{.kd = 1, .kv = 1, .damping = 2};
+  Physics<3> physics;
+  for (int step = 0; step < 300; ++step) physics.step(bodies, conn, params, 0.25);
+  for (const auto& e : edges)
+    CHECK(std::hypot(x[e[1]] - x[e[0]], y[e[1]] - y[e[0]], z[e[1]] - z[e[0]]) == Approx(2).epsilon(1e-6));
+  CHECK(Physics<3>::energy(bodies, conn, params).total() < 1e-10);
+}

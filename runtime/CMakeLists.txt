@@ -13,3 +13,7 @@ target_link_libraries(sds_topology PUBLIC sds_complex)
 # mesh/: initial embryos (structured triangulations) and smoothing.
 add_library(sds_mesh mesh/embryo.cpp)
 target_link_libraries(sds_mesh PUBLIC sds_complex)
+
+# diffusion/, physics/: plain-array libraries (no complex dependency), used by the step.
+add_subdirectory(diffusion)
+add_subdirectory(physics)

@@ -83,3 +83,9 @@ file(GLOB SDS_RUNTIME_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}
 add_executable(sds_runtime_tests ${SDS_RUNTIME_TEST_SOURCES})
 target_link_libraries(sds_runtime_tests PRIVATE sds_topology sds_mesh Catch2::Catch2)
 catch_discover_tests(sds_runtime_tests PROPERTIES LABELS runtime)
+
+# --- simulation tests: diffusion and physics on small structured meshes ---
+file(GLOB SDS_SIM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
+add_executable(sds_sim_tests ${SDS_SIM_TEST_SOURCES})
+target_link_libraries(sds_sim_tests PRIVATE sds_diffusion sds_physics Catch2::Catch2)
+catch_discover_tests(sds_sim_tests PROPERTIES LABELS sim)

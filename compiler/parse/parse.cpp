@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cstdlib>
 #include <cstring>
+#include <set>
 
 #include "GenomeLexer.h"
 #include "GenomeParser.h"
@@ -73,7 +74,8 @@ std::string expected_text(const antlr4::misc::IntervalSet& set, const antlr4::df
 
 class ErrorListener : public antlr4::BaseErrorListener {
  public:
-  ErrorListener(FileId f, Diagnostics& d) : file_(f), diags_(d) {}
+  ErrorListener(FileId f, Diagnostics& d, std::set<size_t> quiet_lines)
+      : file_(f), diags_(d), quiet_lines_(std::move(quiet_lines)) {}
   void syntaxError(antlr4::Recognizer* rec, antlr4::Token* bad, size_t line, size_t col,
                    const std::string& msg, std::exception_ptr) override {
     SourceRange r = bad ? token_range(file_, bad)
@@ -92,6 +94,15 @@ class ErrorListener : public antlr4::BaseErrorListener {
       else if (missing) text = msg.substr(0, msg.find(" at ")) + " before " + describe(bad);
       else text = "unexpected " + describe(bad);
       if (!expected.empty() && expected.size() < 160 && !missing) text += "; expected " + expected;
+      std::string lit = bad->getType() == antlr4::Token::EOF ? "" : parser->getVocabulary().getLiteralName(bad->getType());
+      bool keyword = lit.size() > 2 && std::isalpha(static_cast<unsigned char>(lit[1]));
+      bool wants_name = false;
+      try {
+        wants_name = parser->getExpectedTokens().contains(size_t{GenomeLexer::ID});
+      } catch (...) {
+      }
+      if (!missing && keyword && wants_name)
+        text = "'" + bad->getText() + "' is a keyword and cannot be used as a name";
       // A statement left open at the end of a line (typically a forgotten ';')
       // is reported where the ';' should go, not at the next line's first word.
       const antlr4::Token* prev = nullptr;
@@ -115,6 +126,7 @@ class ErrorListener : public antlr4::BaseErrorListener {
       text = msg;
     }
     for (size_t p; (p = text.find("<EOF>")) != std::string::npos;) text.replace(p, 5, "end of file");
+    if (quiet_lines_.count(static_cast<size_t>(r.begin.line))) return;
     diags_.error(r, "syntax error: " + text);
     if (diags_.saturated()) throw StopParsing{};
   }
@@ -122,13 +134,24 @@ class ErrorListener : public antlr4::BaseErrorListener {
  private:
   FileId file_;
   Diagnostics& diags_;
+  std::set<size_t> quiet_lines_;  // a lexical error there already explains any syntax error
+};
+
+struct TokenCheck {
+  bool ok = true;
+  bool limit_hit = false;          // nesting or statement length: do not parse at all
+  std::vector<bool> drop;          // tokens the parser must not see (already reported)
+  std::set<size_t> quiet_lines;    // lines with an unterminated string or a bad character:
+                                   // a syntax error there is most likely its consequence
 };
 
 // Rejects what would make the recursive-descent parser recurse without bound,
 // and reports lexical errors once each; the parser never sees bad tokens.
-bool check_tokens(FileId f, std::vector<std::unique_ptr<antlr4::Token>>& toks, Diagnostics& diags,
-                  const ParseLimits& lim) {
-  bool ok = true;
+TokenCheck check_tokens(FileId f, std::vector<std::unique_ptr<antlr4::Token>>& toks, Diagnostics& diags,
+                        const ParseLimits& lim) {
+  TokenCheck res;
+  res.drop.assign(toks.size(), false);
+  bool& ok = res.ok;
   int depth = 0;
   size_t stmt_tokens = 0;
   bool depth_reported = false, length_reported = false;
@@ -147,10 +170,13 @@ bool check_tokens(FileId f, std::vector<std::unique_ptr<antlr4::Token>>& toks, D
       }
       last_bad = i;
       ok = false;
+      res.drop[i] = true;
+      res.quiet_lines.insert(t->getLine());
       continue;
     }
     if (type == GenomeLexer::UNTERMINATED_STRING) {
       diags.error(token_range(f, t), "unterminated string (a string ends with '\"' on the same line)");
+      res.quiet_lines.insert(t->getLine());
       ok = false;
       continue;
     }
@@ -159,7 +185,32 @@ bool check_tokens(FileId f, std::vector<std::unique_ptr<antlr4::Token>>& toks, D
       r.end = {r.begin.line, r.begin.col + 2};
       diags.error(r, "unterminated comment ('/*' without '*/')");
       ok = false;
+      res.drop[i] = true;
       continue;
+    }
+    // `1e`, `1.2.3`, `2x`: a number run into letters or another number lexes
+    // as several tokens; say what it is, once, and let the parser see a number.
+    if (type == GenomeLexer::NUMBER && i + 1 < toks.size()) {
+      size_t j = i;
+      auto glued = [&](size_t k) {
+        const antlr4::Token* n = toks[k + 1].get();
+        return (n->getType() == GenomeLexer::NUMBER || n->getType() == GenomeLexer::ID) &&
+               n->getStartIndex() == toks[k]->getStopIndex() + 1;
+      };
+      while (j + 1 < toks.size() && glued(j)) ++j;
+      if (j > i) {
+        SourceRange r = token_range(f, t);
+        r.end = token_range(f, toks[j].get()).end;
+        std::string all;
+        for (size_t k = i; k <= j; ++k) all += toks[k]->getText();
+        std::string hint = all.find_first_of("eE") != std::string::npos && all.find_first_of("eE") + 1 == all.size()
+                               ? " (an exponent needs digits, e.g. 1e-3)" : "";
+        diags.error(r, "malformed number '" + all + "'" + hint);
+        for (size_t k = i + 1; k <= j; ++k) res.drop[k] = true;
+        ok = false;
+        i = j;
+        continue;
+      }
     }
     std::string text = type == antlr4::Token::EOF ? "" : t->getText();
     if (text == "(" || text == "[" || text == "{") {
@@ -168,6 +219,7 @@ bool check_tokens(FileId f, std::vector<std::unique_ptr<antlr4::Token>>& toks, D
                                            std::to_string(lim.max_nesting) + " levels)");
         depth_reported = true;
         ok = false;
+        res.limit_hit = true;
       }
     } else if (text == ")" || text == "]" || text == "}") {
       depth = std::max(0, depth - 1);
@@ -179,10 +231,15 @@ bool check_tokens(FileId f, std::vector<std::unique_ptr<antlr4::Token>>& toks, D
                                          std::to_string(lim.max_statement_tokens) + " tokens)");
       length_reported = true;
       ok = false;
+      res.limit_hit = true;
     }
-    if (diags.saturated()) return false;
+    if (diags.saturated()) {
+      res.ok = false;
+      res.limit_hit = true;
+      return res;
+    }
   }
-  return ok;
+  return res;
 }
 
 // The end of input, placed just after the last real token, so "unexpected end
@@ -586,31 +643,28 @@ std::unique_ptr<ast::File> parse_file(FileId id, const SourceManager& sm, Diagno
       if (t->getType() == antlr4::Token::EOF) break;
       all.push_back(std::move(t));
     }
-    if (!check_tokens(id, all, diags, limits)) {
+    TokenCheck checked = check_tokens(id, all, diags, limits);
+    if (!checked.ok) {
       // Drop bad tokens and keep parsing for syntax errors, unless a limit was hit.
-      bool limit_hit = false;
+      if (checked.limit_hit || diags.saturated()) return nullptr;
       std::vector<std::unique_ptr<antlr4::Token>> good;
-      for (auto& t : all) {
-        size_t ty = t->getType();
-        if (ty == GenomeLexer::BAD_CHAR || ty == GenomeLexer::UNTERMINATED_COMMENT) continue;
-        if (ty == GenomeLexer::UNTERMINATED_STRING) {
+      for (size_t i = 0; i < all.size(); ++i) {
+        if (checked.drop[i]) continue;
+        auto& t = all[i];
+        if (t->getType() == GenomeLexer::UNTERMINATED_STRING) {
           // Already reported; the parser sees a string, so nothing cascades from it.
           if (auto* ct = dynamic_cast<antlr4::CommonToken*>(t.get())) ct->setType(GenomeLexer::STRING);
           else continue;
         }
         good.push_back(std::move(t));
       }
-      for (const Diagnostic& d : diags.sorted())
-        if (d.message.find("too deeply") != std::string::npos || d.message.find("too long") != std::string::npos)
-          limit_hit = true;
-      if (limit_hit || diags.saturated()) return nullptr;
       all = std::move(good);
     }
     all.push_back(eof_token(all));
     antlr4::ListTokenSource source(std::move(all));
     antlr4::CommonTokenStream tokens(&source);
     GenomeParser parser(&tokens);
-    ErrorListener listener(id, diags);
+    ErrorListener listener(id, diags, checked.quiet_lines);
     parser.removeErrorListeners();
     parser.addErrorListener(&listener);
     // Two-stage parsing: fast SLL first, full LL only when SLL reports an error.

@@ -194,6 +194,7 @@ class Sema {
   FileId main_file_ = kNoFile;
   Env* main_env_ = nullptr;
   int dims_ = 0;  // 0: a library, checked for both
+  bool dims_invalid_ = false;  // world.dimensions is not 2 or 3 (reported once, there)
   std::deque<std::unique_ptr<Env>> envs_;
   std::map<std::string, Env*> files_;        // canonical path -> its scope
   std::vector<std::string> in_progress_;     // import chain, for cycles
@@ -207,6 +208,8 @@ class Sema {
   // Field dependencies, for cycle detection: field -> fields it reads.
   std::map<int32_t, std::set<int32_t>> field_deps_;
   int32_t current_field_ = -1;
+  std::map<int32_t, SourceRange> field_names_;  // field -> its declared name, for messages
+  std::vector<std::pair<const model::Model*, int32_t>> param_stack_;  // params being evaluated
 
   const ast::World* world_ = nullptr;
   const ast::Embryo* embryo_ = nullptr;
@@ -231,10 +234,13 @@ class Sema {
   void find_dimensions(const ast::File& f) {
     for (const auto& it : f.items) {
       if (it->kind != ast::ItemKind::World) continue;
-      for (const ast::Setting& s : ast::as<ast::World>(*it).settings)
-        if (s.key == "dimensions" && s.value->kind == ast::ExprKind::Number &&
-            (s.value->number == 2 || s.value->number == 3))
+      for (const ast::Setting& s : ast::as<ast::World>(*it).settings) {
+        if (s.key != "dimensions") continue;
+        if (s.value->kind == ast::ExprKind::Number && (s.value->number == 2 || s.value->number == 3))
           dims_ = static_cast<int>(s.value->number);
+        else
+          dims_invalid_ = true;
+      }
       if (dims_ == 0) dims_ = 2;  // the default, or an invalid value reported later
     }
   }
@@ -349,7 +355,8 @@ class Sema {
         case ast::ItemKind::Embryo: {
           const char* what = it.kind == ast::ItemKind::World ? "world" : "embryo";
           if (where != Where::Main) {
-            diags_.error(it.name_range, std::string("a '") + what + "' block is only allowed in the main genome" +
+            diags_.error(it.name_range, std::string(it.kind == ast::ItemKind::World ? "a '" : "an '") + what +
+                                            "' block is only allowed in the main genome" +
                                             (where == Where::ModuleBody ? ", not inside a module" : ", not in an imported file"));
             break;
           }
@@ -458,7 +465,8 @@ class Sema {
   }
 
   const Symbol* resolve_module(Env* env, const ast::QualName& q) {
-    const Symbol* m = lookup_path(env, q, "module");
+    Kinds want = {SymKind::Module};
+    const Symbol* m = lookup_path(env, q, "module", nullptr, &want);
     if (!m) return nullptr;
     if (m->kind != SymKind::Module) {
       size_t d = diags_.error(q.range, "'" + q.str() + "' is a " + kind_name(m->kind) + ", not a module");
@@ -577,7 +585,8 @@ class Sema {
     if (kind == "protein" || kind == "tissue") {
       SymKind want = kind == "protein" ? SymKind::Protein : SymKind::Tissue;
       const Symbol* found = nullptr;
-      if (e.kind == ast::ExprKind::Name) found = lookup_path(env, e.name, kind.c_str());
+      Kinds kinds = {want};
+      if (e.kind == ast::ExprKind::Name) found = lookup_path(env, e.name, kind.c_str(), nullptr, &kinds);
       if (found && found->kind == want) {
         s.kind = want;
         s.index = found->index;
@@ -654,10 +663,18 @@ class Sema {
     return nullptr;
   }
 
-  std::vector<std::string> visible_names(Env* env, bool with_cell_vars) {
+  using Kinds = std::vector<SymKind>;
+  static bool kind_in(SymKind k, const Kinds* kinds) {
+    return !kinds || kinds->empty() || std::find(kinds->begin(), kinds->end(), k) != kinds->end();
+  }
+
+  // Names visible from `env` (of the given kinds only, when given): the
+  // candidates for "did you mean".
+  std::vector<std::string> visible_names(Env* env, bool with_cell_vars, const Kinds* kinds = nullptr) {
     std::vector<std::string> v;
     for (Env* e = env; e; e = e->parent)
-      for (const auto& [n, _] : e->names) v.push_back(n);
+      for (const auto& [n, sym] : e->names)
+        if (kind_in(sym.kind, kinds)) v.push_back(n);
     if (with_cell_vars)
       for (const auto& [n, _] : cell_vars()) v.push_back(n);
     return v;
@@ -665,16 +682,36 @@ class Sema {
 
   std::string suggest(const std::string& name, const std::vector<std::string>& cands) {
     std::string s = closest_name(name, cands);
+    if (s.empty()) {
+      // Two swapped neighbouring letters (Lihgt, raet) count as one typo.
+      for (const std::string& c : cands) {
+        if (c.size() != name.size() || c == name || name.size() < 3) continue;
+        size_t i = 0;
+        while (i < c.size() && c[i] == name[i]) ++i;
+        if (i + 1 < c.size() && c[i] == name[i + 1] && c[i + 1] == name[i] &&
+            c.compare(i + 2, std::string::npos, name, i + 2, std::string::npos) == 0) {
+          s = c;
+          break;
+        }
+      }
+    }
     return s.empty() ? "" : "; did you mean '" + s + "'?";
   }
 
   // Resolves a whole qualified name to a symbol (through namespaces and
   // instances), reporting failures. `what` names the expected kind for messages.
-  const Symbol* lookup_path(Env* env, const ast::QualName& q, const char* what, size_t* consumed = nullptr) {
+  // `kinds`, when given, are the kinds wanted: suggestions are only of those.
+  const Symbol* lookup_path(Env* env, const ast::QualName& q, const char* what, size_t* consumed = nullptr,
+                            const Kinds* kinds = nullptr) {
     const Symbol* s = find(env, q.parts[0]);
     if (!s) {
-      diags_.error(q.range, std::string("unknown ") + what + " '" + q.parts[0] + "'" +
-                                suggest(q.parts[0], visible_names(env, false)));
+      std::string hint;
+      if (q.parts.size() == 1) hint = suggest(q.parts[0], visible_names(env, false, kinds));
+      if (hint.empty()) {  // perhaps the first part is a misspelt namespace or instance
+        Kinds scopes = {SymKind::Namespace, SymKind::Instance};
+        if (q.parts.size() > 1) hint = suggest(q.parts[0], visible_names(env, false, &scopes));
+      }
+      diags_.error(q.range, std::string("unknown ") + what + " '" + q.parts[0] + "'" + hint);
       return nullptr;
     }
     size_t i = 1;
@@ -686,7 +723,8 @@ class Sema {
       auto it = ns->names.find(q.parts[i]);
       if (it == ns->names.end()) {
         std::vector<std::string> cands;
-        for (const auto& [n, _] : ns->names) cands.push_back(n);
+        for (const auto& [n, sym] : ns->names)
+          if (i + 1 < q.parts.size() || kind_in(sym.kind, kinds)) cands.push_back(n);
         diags_.error(q.range, "'" + so_far + "' has no member '" + q.parts[i] + "'" + suggest(q.parts[i], cands));
         return nullptr;
       }
@@ -705,7 +743,8 @@ class Sema {
 
   // A name used as a target (produce X, become T, set s, grad(P), tissue T).
   const Symbol* target(Env* env, const ast::QualName& q, std::initializer_list<SymKind> kinds, const char* what) {
-    const Symbol* s = lookup_path(env, q, what);
+    Kinds wanted(kinds);
+    const Symbol* s = lookup_path(env, q, what, nullptr, &wanted);
     if (!s || poisoned(s)) return nullptr;
     for (SymKind k : kinds)
       if (s->kind == k) return s;
@@ -732,6 +771,7 @@ class Sema {
       }
       case ast::ItemKind::Field: {
         int32_t idx = index_of(env, it.name, SymKind::Field);
+        if (idx >= 0 && model_ == &result_) field_names_[idx] = it.name_range;
         current_field_ = idx;
         Expr v = check(*ast::as<ast::Field>(it).value, env, Ctx::Field, Type::Number);
         current_field_ = -1;
@@ -756,12 +796,19 @@ class Sema {
     if (w.state == 2) return;
     model::Param& out = model_->params[static_cast<size_t>(idx)];
     if (w.state == 1) {
-      diags_.error(w.decl->name_range, "param '" + w.decl->name + "' depends on itself");
+      auto at = std::find(param_stack_.begin(), param_stack_.end(), std::pair<const model::Model*, int32_t>(model_, idx));
+      std::string chain;
+      for (auto k = at; k != param_stack_.end(); ++k) chain += model_->params[static_cast<size_t>(k->second)].name + " -> ";
+      if (at == param_stack_.end() || at + 1 == param_stack_.end())
+        diags_.error(w.decl->name_range, "param '" + w.decl->name + "' depends on itself");
+      else
+        diags_.error(w.decl->name_range, "params depend on each other in a cycle: " + chain + out.name);
       out.type = Type::Error;
       w.state = 2;
       return;
     }
     w.state = 1;
+    param_stack_.push_back({model_, idx});
     const ast::Param& p = *w.decl;
     Env* env = w.env;
     Expr v = check(*p.value, env, Ctx::Const, Type::Error);
@@ -792,7 +839,10 @@ class Sema {
                                            num(o.lo) + ", " + num(o.hi) + "]");
       }
     }
-    w.state = 2;
+    // Not `w`: checking the value may have elaborated module instances, which
+    // grows param_work_ (and the model's params) and moves their elements.
+    param_work_[model_][static_cast<size_t>(idx)].state = 2;
+    param_stack_.pop_back();
   }
 
   static std::string num(double v) { return ast::format_number(v); }
@@ -859,8 +909,9 @@ class Sema {
       Expr e = check(*s.expr, env, Ctx::Gene, want);
       expect(e, want, is_when ? "'when' (a condition)" : "'activity' (a number, clamped to [0, 1])");
       if (activation) {
-        size_t d = diags_.error(s.range, "gene '" + g.name + "' already has a '" +
-                                             (activation->kind == ast::GeneStmtKind::When ? "when" : "activity") + "'");
+        size_t d = diags_.error(s.range, "gene '" + g.name + "' already has " +
+                                             (activation->kind == ast::GeneStmtKind::When ? "a 'when'" : "an 'activity'") +
+                                             "; a gene has at most one 'when' or 'activity'");
         diags_.note(d, activation->range, "the first one is here");
         continue;
       }
@@ -868,10 +919,16 @@ class Sema {
       out.activation = is_when ? model::Activation::When : model::Activation::Activity;
       out.condition = std::move(e);
     }
-    int divides = 0;
-    for (const model::Action& a : out.actions)
-      if (a.kind == model::ActionKind::Divide && ++divides == 2)
-        diags_.error(a.range, "gene '" + g.name + "' divides twice; a gene has at most one 'divide'");
+    const ast::Action* first_divide = nullptr;
+    for (const ast::GeneStmt& s : g.stmts) {
+      if (s.kind != ast::GeneStmtKind::Action || s.action.kind != ast::ActionKind::Divide) continue;
+      if (!first_divide) {
+        first_divide = &s.action;
+        continue;
+      }
+      size_t d = diags_.error(s.action.range, "gene '" + g.name + "' divides twice; a gene has at most one 'divide'");
+      diags_.note(d, first_divide->range, "the first 'divide' is here");
+    }
     if (idx >= 0) {
       out.name = model_->genes[static_cast<size_t>(idx)].name;
       out.range = g.range;
@@ -937,7 +994,8 @@ class Sema {
   }
 
   bool set_target(Env* env, const ast::QualName& q, int32_t& index, model::SetTarget& kind) {
-    const Symbol* s = lookup_path(env, q, "state or protein");
+    Kinds kinds = {SymKind::State, SymKind::Protein};
+    const Symbol* s = lookup_path(env, q, "state or protein", nullptr, &kinds);
     if (!s || poisoned(s)) return false;
     if (s->kind == SymKind::State || s->kind == SymKind::Protein) {
       index = s->index;
@@ -973,7 +1031,9 @@ class Sema {
     out.dimensions = dims_ ? dims_ : 2;
     for (const ast::Setting& s : w.settings) {
       if (std::find(keys.begin(), keys.end(), s.key) == keys.end()) {
-        diags_.error(s.key_range, "unknown world setting '" + s.key + "'" + suggest(s.key, keys));
+        std::string hint = suggest(s.key, keys);
+        if (hint.empty()) hint = "; the world settings are " + join(keys, "and");
+        diags_.error(s.key_range, "unknown world setting '" + s.key + "'" + hint);
         check(*s.value, env, Ctx::Const, Type::Error);
         continue;
       }
@@ -994,7 +1054,8 @@ class Sema {
         else out.dt = v;
       } else if (s.key == "steps" || s.key == "seed" || s.key == "max_cells") {
         double lo = s.key == "max_cells" ? 1 : 0;
-        if (!integral || v < lo || v > 9.2e18) bad(std::string("it must be a whole number >= ") + num(lo));
+        if (!integral || v < lo) bad(std::string("it must be a whole number >= ") + num(lo));
+        else if (v > 9.2e18) bad("it is too large (at most 9.2e18)");
         else if (s.key == "steps") out.steps = static_cast<int64_t>(v);
         else if (s.key == "seed") out.seed = static_cast<uint64_t>(v);
         else out.max_cells = static_cast<int64_t>(v);
@@ -1009,12 +1070,14 @@ class Sema {
 
   void check_embryo(Env* env, const ast::Embryo& e) {
     const ast::EmbryoStmt* shape = nullptr;
+    bool misspelt_shape = false;
     for (const ast::EmbryoStmt& s : e.stmts) {
       switch (s.kind) {
         case ast::EmbryoStmtKind::Assign:
           if (s.key != "shape") {
-            diags_.error(s.key_range, "unknown embryo setting '" + s.key + "'; the embryo has 'shape = ...'" +
-                                          suggest(s.key, {"shape"}));
+            std::string hint = suggest(s.key, {"shape"});
+            diags_.error(s.key_range, "unknown embryo setting '" + s.key + "'; the embryo has 'shape = ...'" + hint);
+            misspelt_shape |= !hint.empty();
             break;
           }
           if (shape) {
@@ -1049,7 +1112,9 @@ class Sema {
         }
       }
     }
-    if (!shape) diags_.error(e.name_range, "the embryo has no shape; add for example 'shape = disk(radius = 10, cells = 400);'");
+    if (!shape && !misspelt_shape)
+      diags_.error(e.name_range, std::string("the embryo has no shape; add for example 'shape = ") +
+                                     (dims_ == 3 ? "sphere(radius = 5, cells = 1000);'" : "disk(radius = 10, cells = 400);'"));
   }
 
   Expr where_clause(Env* env, const ast::EmbryoStmt& s) {
@@ -1071,7 +1136,7 @@ class Sema {
     out.kind = info.kind;
     out.range = e.range;
     int dims = dims_ ? dims_ : 2;
-    if (info.dims && info.dims != dims) {
+    if (info.dims && info.dims != dims && !dims_invalid_) {
       std::string alt = dims == 3 ? "sphere, ellipsoid, box or mesh" : "disk, ellipse, rect or mesh";
       diags_.error(e.text_range, "'" + e.text + "' is a " + std::to_string(info.dims) + "D shape, but world.dimensions is " +
                                      std::to_string(dims) + "; use " + alt);
@@ -1092,12 +1157,12 @@ class Sema {
         named_seen = true;
         k = std::find(names.begin(), names.end(), a.name) - names.begin();
         if (k == names.size()) {
-          diags_.error(a.name_range, "'" + e.text + "' has no argument '" + a.name + "'; it takes " + join(names) +
+          diags_.error(a.name_range, "'" + e.text + "' has no argument '" + a.name + "'; it takes " + join(names, "and") +
                                          suggest(a.name, names));
           continue;
         }
       } else if (pos >= names.size()) {
-        diags_.error(a.value->range, "too many arguments to '" + e.text + "'; it takes " + join(names));
+        diags_.error(a.value->range, "too many arguments to '" + e.text + "'; it takes " + join(names, "and"));
         continue;
       } else {
         ++pos;
@@ -1132,8 +1197,10 @@ class Sema {
       if (!expect(x, Type::Number, "'" + names[k] + "'")) continue;
       double d = eval_const(x);
       if (is_cells) {
-        if (!(d >= 1) || std::floor(d) != d || d > 1e9)
+        if (!(d >= 1) || std::floor(d) != d)
           diags_.error(v.range, "'cells' must be a whole number >= 1, not " + num(d));
+        else if (d > 1e9)
+          diags_.error(v.range, "'cells' = " + num(d) + " is too many (at most 1000000000)");
         else out.cells = static_cast<int64_t>(d);
       } else if (!(d > 0) || !std::isfinite(d)) {
         diags_.error(v.range, "'" + names[k] + "' must be > 0, not " + num(d));
@@ -1147,35 +1214,49 @@ class Sema {
     if (out.cells == 0) out.cells = dims == 3 ? 1000 : 400;
   }
 
-  static std::string join(const std::vector<std::string>& v) {
+  // "a, b, c" or, with a conjunction, "a, b and c".
+  static std::string join(const std::vector<std::string>& v, const std::string& last = "") {
     std::string s;
-    for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + v[i];
+    for (size_t i = 0; i < v.size(); ++i)
+      s += (i == 0 ? "" : !last.empty() && i + 1 == v.size() ? " " + last + " " : ", ") + v[i];
     return s;
   }
 
+  // Every cycle among fields, each reported once at the name of the field
+  // where it was entered, naming the chain.
   void check_field_cycles() {
-    std::map<int32_t, int> color;
+    std::map<int32_t, int> color;  // 0 new, 1 on the stack, 2 done
     std::vector<int32_t> stack;
-    std::function<bool(int32_t)> visit = [&](int32_t f) {
+    std::set<int32_t> reported;
+    auto name = [&](int32_t f) { return result_.fields[static_cast<size_t>(f)].name; };
+    std::function<void(int32_t)> visit = [&](int32_t f) {
       color[f] = 1;
       stack.push_back(f);
       for (int32_t g : field_deps_[f]) {
         if (color[g] == 1) {
-          std::string chain;
-          size_t at = std::find(stack.begin(), stack.end(), g) - stack.begin();
-          for (size_t k = at; k < stack.size(); ++k) chain += result_.fields[static_cast<size_t>(stack[k])].name + " -> ";
-          chain += result_.fields[static_cast<size_t>(g)].name;
-          diags_.error(result_.fields[static_cast<size_t>(g)].range, "fields depend on each other in a cycle: " + chain);
-          return false;
+          size_t at = static_cast<size_t>(std::find(stack.begin(), stack.end(), g) - stack.begin());
+          bool fresh = true;
+          for (size_t k = at; k < stack.size(); ++k) fresh &= !reported.count(stack[k]);
+          if (!fresh) continue;
+          for (size_t k = at; k < stack.size(); ++k) reported.insert(stack[k]);
+          auto site = field_names_.find(g);
+          SourceRange r = site != field_names_.end() ? site->second : result_.fields[static_cast<size_t>(g)].range;
+          if (at + 1 == stack.size()) {
+            diags_.error(r, "field '" + name(g) + "' depends on itself");
+          } else {
+            std::string chain;
+            for (size_t k = at; k < stack.size(); ++k) chain += name(stack[k]) + " -> ";
+            diags_.error(r, "fields depend on each other in a cycle: " + chain + name(g));
+          }
+        } else if (color[g] == 0) {
+          visit(g);
         }
-        if (color[g] == 0 && !visit(g)) return false;
       }
       stack.pop_back();
       color[f] = 2;
-      return true;
     };
     for (const auto& [f, _] : field_deps_)
-      if (color[f] == 0) { stack.clear(); visit(f); }
+      if (color[f] == 0) visit(f);
   }
 
   // --- expressions ---
@@ -1226,9 +1307,13 @@ class Sema {
           out.kids.push_back(check(*k, env, ctx, Type::Number));
           ok &= expect(out.kids.back(), Type::Number, "a vector component");
         }
-        if (e.kids.size() == 3 && dims_ == 2) {
-          diags_.error(e.range, "a 3-component vector in a 2D world (world.dimensions = 2)");
+        if (e.kids.size() == 3 && dims_ == 2 && !dims_invalid_) {
+          diags_.error(e.range, "a 3-component vector in a 2D world (world.dimensions = 2); write (x, y)");
           ok = false;
+        } else if (e.kids.size() == 3 && dims_ == 0) {
+          // A library is checked for both dimensions of use: this only works in 3D.
+          diags_.warning(e.range, "a 3-component vector: this library can only be used by a 3D genome "
+                                  "(in a 2D world it is an error)");
         }
         if (!ok) out.type = Type::Error;
         return out;
@@ -1315,6 +1400,17 @@ class Sema {
       if (!value_of(*s, shown, e.range, ctx, hint, out)) return error_expr(e.range);
     }
     for (size_t i = used; i < q.parts.size(); ++i) {
+      if (out.type != Type::Vec && out.type != Type::Error) {
+        std::string base;
+        for (size_t k = 0; k < i; ++k) base += (k ? "." : "") + q.parts[k];
+        const std::string& part = q.parts[i];
+        if (part == "x" || part == "y" || part == "z")
+          diags_.error(q.range, "'." + part + "' needs a vec, but '" + base + "' is a " + model::to_string(out.type));
+        else
+          diags_.error(q.range, "'" + base + "' is a " + (s && i == used ? kind_name(s->kind) : model::to_string(out.type)) +
+                                    " and has no member '" + part + "'");
+        return error_expr(e.range);
+      }
       SourceRange whole = e.range;
       out = component(std::move(out), q.parts[i], q.range, whole);
       if (out.type == Type::Error) return out;
@@ -1465,6 +1561,9 @@ class Sema {
         case B::Eq:
         case B::Ne:
           if (lt == rt && lt != V) out.type = Bo;
+          else if (lt == V && rt == V)
+            diags_.error(e.range, "type mismatch: " + op + " cannot compare two vecs; compare their components or, "
+                                  "e.g., 'length(a - b) < 0.001'");
           else mismatch(e, op, lt, rt);
           break;
         case B::Lt: case B::Le: case B::Gt: case B::Ge:

@@ -2,6 +2,7 @@
 #include "topology/topology2d.h"
 
 #include <algorithm>
+#include <iterator>
 
 namespace sds::topo2d {
 namespace {
@@ -74,7 +75,46 @@ bool kill_internal(Complex& k, CellIndex c) {
   return true;
 }
 
+// Boundary fallback: c leaves by merging into its boundary neighbour x (an edge collapse along
+// the boundary edge c-x): the triangle on c-x goes, c is replaced by x in the others. Allowed when
+// c and x share no neighbour but the apex of that triangle (the link condition, which keeps
+// every link a single path or cycle) and every changed triangle stays well shaped.
+bool collapse_into(Complex& k, CellIndex c, CellIndex x) {
+  CellIndex edge[2] = {c, x};
+  auto shared = k.simplices_containing(edge, 2);
+  if (shared.size() != 1) return false;
+  std::vector<CellIndex> nc = k.neighbours(c), nx = k.neighbours(x), common;
+  std::set_intersection(nc.begin(), nc.end(), nx.begin(), nx.end(), std::back_inserter(common));
+  if (common.size() != 1) return false;
+  std::vector<Simplex> moved;
+  for (SimplexIndex s : k.incident(c)) {
+    if (s == shared[0]) continue;
+    Simplex t = k.simplex(s);
+    for (int i = 0; i < 3; ++i)
+      if (t[i] == c) t[i] = x;
+    if (!well_shaped(k.pos2(t[0]), k.pos2(t[1]), k.pos2(t[2]))) return false;
+    moved.push_back(t);
+  }
+  if (moved.empty() && k.incident(x).size() < 2) return false;  // x would dangle
+  std::vector<SimplexIndex> star = k.incident(c);
+  for (SimplexIndex s : star) k.remove_simplex(s);
+  k.remove_cell(c);
+  for (const Simplex& t : moved) k.add_simplex(t);
+  return true;
+}
+
+bool remove_star(Complex& k, CellIndex c);
+
 bool kill_boundary(Complex& k, CellIndex c) {
+  std::vector<CellIndex> ring;
+  bool closed;
+  if (!k.link_2d(c, ring, closed) || closed) return false;
+  const CellIndex first = ring.front(), last = ring.back();
+  if (remove_star(k, c)) return true;
+  return k.alive(c) && (collapse_into(k, c, first) || collapse_into(k, c, last));
+}
+
+bool remove_star(Complex& k, CellIndex c) {
   std::vector<CellIndex> ring;
   bool closed;
   // Neighbours strictly inside the link path become boundary cells: one already on the

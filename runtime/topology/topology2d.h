@@ -65,8 +65,10 @@ Eigen::Vector2d boundary_normal(const Complex& k, CellIndex c);
 // until its valence is 3, then remove it and merge its three triangles into one (if no edge can
 // flip, the dying cell first moves inside its star so that one can). Boundary cell:
 // flip away edges to neighbours that are themselves on the boundary (removing the star would
-// pinch them), then remove the cell with its triangles. On failure returns false; flips already
-// done remain (each leaves a valid complex).
+// pinch them), then remove the cell with its triangles; if that cannot be done (a flip is
+// degenerate, or an end of its link path would dangle) the cell instead merges into one of its
+// two boundary neighbours (an edge collapse along the boundary, under the link condition).
+// On failure returns false; flips already done remain (each leaves a valid complex).
 bool kill(Complex& k, CellIndex c);
 
 // --- mesh balancing ---

@@ -101,7 +101,7 @@ TEST_CASE("property: 10^5 random operations keep every invariant", "[runtime][pr
   CHECK(st.away.rate() > 0.8);
   CHECK(st.undirected.rate() > 0.8);
   CHECK(st.kill_internal.rate() > 0.8);
-  CHECK(st.kill_boundary.rate() > 0.3);
+  CHECK(st.kill_boundary.rate() > 0.85);
   CHECK(st.flip.tried > 1000);
   CHECK(st.balance_flips > 100);
 }

@@ -201,11 +201,12 @@ TEST_CASE("death of a boundary cell", "[runtime][topology][death]") {
     REQUIRE(k.cell_count() == 7);
     REQUIRE(triangles(k) == std::set<std::vector<CellIndex>>{{0, 4, 5}, {0, 2, 5}, {2, 5, 6}, {2, 3, 7}, {2, 6, 7}});
   }
-  SECTION("refused when the pinch cannot be flipped away") {
+  SECTION("merged into a boundary neighbour when the pinch cannot be flipped away") {
     Complex k = mesh::rect_embryo(3, 1);  // 0, 1, 2 collinear: the flip of 1-5 would be degenerate
-    REQUIRE_FALSE(t2::kill(k, 1));
+    REQUIRE(t2::kill(k, 1));              // so 1 collapses into 2 (the first end of its link path)
     require_valid(k);
-    REQUIRE(k.alive(1));
+    REQUIRE_FALSE(k.alive(1));
+    REQUIRE(triangles(k) == std::set<std::vector<CellIndex>>{{0, 4, 5}, {0, 2, 5}, {2, 5, 6}, {2, 3, 7}, {2, 6, 7}});
   }
   SECTION("refused when a neighbour would dangle") {
     Complex k(2);

@@ -6,6 +6,7 @@ PKGS=(
   antlr4 libantlr4-runtime-dev
   llvm-19 llvm-19-dev clang-19 libclang-rt-19-dev
   libeigen3-dev catch2 libcli11-dev libfmt-dev nlohmann-json3-dev libbenchmark-dev
+  libcairo2-dev pkg-config
 )
 missing=()
 for p in "${PKGS[@]}"; do

@@ -89,3 +89,17 @@ file(GLOB SDS_SIM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim
 add_executable(sds_sim_tests ${SDS_SIM_TEST_SOURCES})
 target_link_libraries(sds_sim_tests PRIVATE sds_diffusion sds_physics Catch2::Catch2)
 catch_discover_tests(sds_sim_tests PROPERTIES LABELS sim)
+
+# --- io tests: output writers (VTU/PVD/SVG/PNG/CSV) parsed back; atomic writes under failure ---
+if(TARGET sds_io)
+  file(GLOB SDS_IO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/*_test.cpp)
+  add_executable(sds_io_tests ${CMAKE_CURRENT_SOURCE_DIR}/io/main.cpp ${SDS_IO_TEST_SOURCES})
+  target_link_libraries(sds_io_tests PRIVATE sds_io Catch2::Catch2)
+  catch_discover_tests(sds_io_tests PROPERTIES LABELS io)
+  # A sample run directory written by the library, read back by python's xml.etree and csv.
+  add_executable(sds_io_sample ${CMAKE_CURRENT_SOURCE_DIR}/io/sample.cpp)
+  target_link_libraries(sds_io_sample PRIVATE sds_io)
+  add_test(NAME io/python-readback COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/io/check_outputs.py
+           $<TARGET_FILE:sds_io_sample> ${CMAKE_CURRENT_BINARY_DIR}/io-sample)
+  set_tests_properties(io/python-readback PROPERTIES LABELS io)
+endif()

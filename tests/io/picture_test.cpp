@@ -1,11 +1,13 @@
 // Cell regions tile the organism; SVG and PNG pictures are well-formed and complete.
 #include "io/picture.h"
+#include "io/vtu.h"
 
 #include "io_test_util.h"
 
 #include <catch2/catch.hpp>
 
 #include <cstdlib>
+#include <limits>
 #include <regex>
 
 using namespace sds::io;
@@ -141,4 +143,24 @@ TEST_CASE("the PNG has the signature and the requested size", "[io][picture]") {
   REQUIRE(big_endian(png, 16) == 640);
   REQUIRE(big_endian(png, 20) == 400);
   REQUIRE(temporaries_in(dir.path()) == 0);
+}
+
+TEST_CASE("a frame with non-finite values still gives pictures (or a clean error), never a crash", "[io][picture]") {
+  TempDir dir;
+  Frame f = grid_frame(4, 4, 0.1);
+  f.x[7] = std::numeric_limits<double>::quiet_NaN();
+  f.y[3] = std::numeric_limits<double>::infinity();
+  f.point_data[0].values[5] = std::numeric_limits<double>::quiet_NaN();
+  PictureOptions o;
+  o.color_by = "Bicoid";
+  Result svg = Result::success(), png = Result::success();
+  REQUIRE_NOTHROW(svg = write_svg(f, dir / "n.svg", o));
+  REQUIRE_NOTHROW(png = write_png(f, dir / "n.png", o));
+  INFO(svg.message() << " / " << png.message());
+  REQUIRE(svg.ok());
+  REQUIRE(png.ok());
+  const std::string cmd = "python3 -c \"import sys, xml.etree.ElementTree as E; E.parse(sys.argv[1])\" " + (dir / "n.svg").string();
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  REQUIRE(write_vtu(f, dir / "n.vtu").ok());
+  REQUIRE(std::isnan(parse_vtu(read_file(dir / "n.vtu")).find("Points", "Points")->as<double>()[21]));
 }

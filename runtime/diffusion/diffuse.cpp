@@ -4,11 +4,13 @@
 
 #include <algorithm>
 #include <cassert>
+#include <utility>
 
 namespace sds::diffusion {
 
-void Diffuser::set_operator(const Operator& op) {
-  op_ = &op;
+void Diffuser::set_operator(Operator operator_in) {
+  op_ = std::move(operator_in);
+  const Operator& op = op_;
   const int n = op.cells;
   const int nnz = op.row_start[n] + n;
   matrix_.resize(n, n);
@@ -41,8 +43,8 @@ void Diffuser::set_operator(const Operator& op) {
 
 StepReport Diffuser::step(std::span<double> p, std::span<const double> source,
                           const Protein& protein, double dt) {
-  assert(op_ && static_cast<int>(p.size()) == op_->cells);
-  const Operator& op = *op_;
+  assert(static_cast<int>(p.size()) == op_.cells);
+  const Operator& op = op_;
   const int n = op.cells;
   const double flux = dt * protein.diffusion;
   const double keep = 1 + dt * protein.decay;

@@ -67,8 +67,10 @@ struct StepReport {
 // A Diffuser keeps the matrix, solver and vectors between calls: no allocation once warm.
 class Diffuser {
  public:
-  // Sets the geometry for the following steps (call after every physics step).
-  void set_operator(const Operator& op);
+  // Sets the geometry for the following steps (call after every physics step); the
+  // Diffuser keeps its own copy (pass an rvalue to avoid it).
+  void set_operator(Operator op);
+  const Operator& op() const { return op_; }
   // Advances p (length cells, read as the start-of-step values, updated in place).
   StepReport step(std::span<double> p, std::span<const double> source, const Protein& protein,
                   double dt);
@@ -77,7 +79,7 @@ class Diffuser {
   int max_iterations = 0;    // 0: 4 * cells + 100
 
  private:
-  const Operator* op_ = nullptr;
+  Operator op_;
   Eigen::SparseMatrix<double, Eigen::RowMajor, int> matrix_;
   std::vector<int> diagonal_slot_;  // index into matrix_ values of each row's diagonal
   Eigen::ConjugateGradient<Eigen::SparseMatrix<double, Eigen::RowMajor, int>,

@@ -163,8 +163,13 @@ TEST_CASE("A uniform field stays uniform (and decays uniformly)", "[sim][diffusi
 
 TEST_CASE("A source held at 1 with decay gives exp(-d/lambda), lambda = sqrt(D/C) within 5%", "[sim][diffusion]") {
   const double d = 4.0, c = 0.25, lambda = std::sqrt(d / c);  // λ = 4 cell spacings
-  for (double jitter : {0.0, 0.25}) {
-    const test::Mesh2 m = test::grid(161, 6, 1.0, jitter, 13);
+  struct Case {
+    double jitter;
+    bool delaunay;
+  };
+  for (Case mesh_case : {Case{0.0, false}, Case{0.25, true}, Case{0.25, false}}) {
+    const double jitter = mesh_case.jitter;
+    const test::Mesh2 m = test::grid(161, 6, 1.0, jitter, 13, mesh_case.delaunay);
     const Operator op = operator_of(m);
     Diffuser diffuser;
     diffuser.set_operator(op);
@@ -177,8 +182,8 @@ TEST_CASE("A source held at 1 with decay gives exp(-d/lambda), lambda = sqrt(D/C
     for (int i = 0; i < op.cells; ++i)
       if (i % m.nx == 0) p[i] = 1;
     const double fitted = decay_length(m.x, p, 40, 120);  // the middle of the strip
-    std::printf("[diffusion] strip jitter %.2f: fitted lambda %.5f vs sqrt(D/C) %.5f (%.3f%%), clamped edges %d\n",
-                jitter, fitted, lambda, 100 * (fitted - lambda) / lambda, op.clamped_edges);
+    std::printf("[diffusion] strip jitter %.2f%s: fitted lambda %.5f vs sqrt(D/C) %.5f (%.3f%%), clamped edges %d\n",
+                jitter, mesh_case.delaunay ? " (Delaunay diagonals)" : " (fixed diagonals)", fitted, lambda, 100 * (fitted - lambda) / lambda, op.clamped_edges);
     CHECK(std::abs(fitted - lambda) / lambda < 0.05);
   }
 }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <array>
 #include <cstdint>
 #include <random>
@@ -30,9 +31,11 @@ inline std::vector<std::array<std::int32_t, 2>> edges_of(const std::vector<std::
   return edges;
 }
 
-// nx × ny points at spacing h; each square split along alternating diagonals (a "union
-// jack"-free, direction-balanced pattern), interior points moved by up to jitter·h.
-inline Mesh2 grid(int nx, int ny, double h, double jitter = 0, unsigned seed = 1) {
+// nx × ny points at spacing h, interior points moved by up to jitter·h; each square split
+// along alternating diagonals (direction-balanced), or with `delaunay` along the diagonal
+// that makes the pair Delaunay (angles opposite the diagonal sum to at most π), as the mesh
+// maintenance's flips would leave it.
+inline Mesh2 grid(int nx, int ny, double h, double jitter = 0, unsigned seed = 1, bool delaunay = false) {
   Mesh2 m;
   m.nx = nx;
   m.ny = ny;
@@ -47,7 +50,15 @@ inline Mesh2 grid(int nx, int ny, double h, double jitter = 0, unsigned seed = 1
   for (int j = 0; j + 1 < ny; ++j)
     for (int i = 0; i + 1 < nx; ++i) {
       const std::int32_t a = j * nx + i, b = a + 1, c = a + nx + 1, d = a + nx;
-      if ((i + j) % 2 == 0) {
+      bool diagonal_ac = (i + j) % 2 == 0;
+      if (delaunay) {
+        auto angle = [&](std::int32_t p, std::int32_t q, std::int32_t r) {  // at p in triangle pqr
+          const double ux = m.x[q] - m.x[p], uy = m.y[q] - m.y[p], vx = m.x[r] - m.x[p], vy = m.y[r] - m.y[p];
+          return std::atan2(std::abs(ux * vy - uy * vx), ux * vx + uy * vy);
+        };
+        diagonal_ac = angle(b, c, a) + angle(d, a, c) <= angle(a, b, d) + angle(c, d, b);
+      }
+      if (diagonal_ac) {
         m.triangles.push_back({a, b, c});
         m.triangles.push_back({a, c, d});
       } else {

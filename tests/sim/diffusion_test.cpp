@@ -223,3 +223,20 @@ TEST_CASE("3D: a held source on a bar decays with lambda = sqrt(D/C) within 5%",
               100 * (fitted - lambda) / lambda);
   CHECK(std::abs(fitted - lambda) / lambda < 0.05);
 }
+
+TEST_CASE("Solver effort on a 200 x 200 grid (printed, not timed)", "[sim][diffusion]") {
+  const test::Mesh2 m = test::grid(200, 200, 1.0, 0.2, 6, true);
+  const Operator op = operator_of(m);
+  Diffuser diffuser;
+  diffuser.set_operator(op);
+  for (double d : {1e-3, 1.0, 1e3, 1e6}) {
+    std::vector<double> p = random_field(op.cells, 2);
+    const double before = op.amount(p);
+    diffusion::StepReport report;
+    for (int step = 0; step < 3; ++step) report = diffuser.step(p, {}, Protein{d, 0}, 1.0);
+    const double error = std::abs(op.amount(p) - before) / before;
+    std::printf("[diffusion] 40000 cells, D %.0e dt 1: %d CG iterations, residual %.2g, amount error %.2g, fix %.2g\n",
+                d, report.iterations, report.residual, error, report.mass_fix);
+    CHECK(error < 1e-12);
+  }
+}

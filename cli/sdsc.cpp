@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <chrono>
 #include <optional>
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include "driver/kernel_bench.h"
 #include "jit/jit.h"
 #include "lower/lower.h"
+#include "run.h"
 #include "support/stack.h"
 
 #ifndef SDS_VERSION
@@ -35,13 +37,15 @@ struct Common {
   size_t error_limit = 50;
 };
 
-void add_common(CLI::App* cmd, Common& c) {
+// `run` has its own --color (the array shading pictures, spec §7), so it
+// leaves diagnostics colour on auto.
+void add_common(CLI::App* cmd, Common& c, bool color_option = true) {
   cmd->add_option("-I,--include", c.include_dirs, "Directory searched for imports (after the importing file's)")
       ->type_name("DIR");
   cmd->add_option("--diagnostics", c.diagnostics, "How diagnostics are printed")
       ->check(CLI::IsMember({"text", "json"}))
       ->type_name("text|json");
-  cmd->add_option("--color", c.color, "Colour diagnostics")->check(CLI::IsMember({"auto", "always", "never"}));
+  if (color_option) cmd->add_option("--color", c.color, "Colour diagnostics")->check(CLI::IsMember({"auto", "always", "never"}));
   cmd->add_option("--error-limit", c.error_limit, "Stop listing errors after N (0: list all)")->type_name("N");
 }
 
@@ -158,6 +162,24 @@ int main(int argc, char** argv) {
   emit->add_option("-O,--opt", emit_opt, "Optimisation level for --llvm/--asm")->check(CLI::Range(0, 3));
   add_common(emit, emit_opts);
 
+  Common run_opts;
+  sds::RunOptions ro;
+  std::string run_file, run_formats;
+  std::vector<std::string> run_sets;
+  auto* run = app.add_subcommand("run", "JIT-compile a genome and grow its organism");
+  run->add_option("FILE", run_file, "Genome file")->required();
+  run->add_option("--steps", ro.steps, "Number of steps (default: world.steps)")->check(CLI::NonNegativeNumber);
+  run->add_option("--set", run_sets, "Override a param: NAME=VALUE (repeatable)")->type_name("NAME=VALUE");
+  run->add_option("--seed", ro.seed, "Random seed (default: world.seed)")->check(CLI::NonNegativeNumber);
+  run->add_option("--threads", ro.threads, "Threads for the kernel stage")->check(CLI::Range(1, 256));
+  run->add_option("--out", ro.out_dir, "Output directory (default: out/<genome name>)")->type_name("DIR");
+  run->add_option("--every", ro.every, "Write a frame every K steps (default: about 50 frames)")
+      ->check(CLI::PositiveNumber)->type_name("K");
+  run->add_option("--format", run_formats, "Outputs: vtu,ply,obj,svg,png,csv (default: vtu,csv,svg in 2D)");
+  run->add_flag("--interpret", ro.interpret, "Run the reference interpreter instead of the JIT");
+  run->add_option("--color", ro.color, "Array shading the pictures (default: the first protein)")->type_name("NAME");
+  add_common(run, run_opts, false);
+
   Common bench_opts;
   std::string bench_file;
   int64_t bench_cells = 100000;
@@ -219,6 +241,39 @@ int main(int argc, char** argv) {
   }
   if (*bench) {
     return guarded([&] { return run_bench(bench_file, bench_opts, bench_cells, bench_seconds, bench_json); });
+  }
+  if (*run) {
+    for (const std::string& kv : run_sets) {
+      size_t eq = kv.find('=');
+      char* end = nullptr;
+      double v = eq == std::string::npos ? 0 : std::strtod(kv.c_str() + eq + 1, &end);
+      if (eq == std::string::npos || eq == 0 || end == kv.c_str() + eq + 1 || *end != '\0' || !std::isfinite(v)) {
+        std::cerr << "sdsc run: error: --set takes NAME=VALUE with a number, not '" << kv << "'\n";
+        return kUsage;
+      }
+      ro.set.emplace_back(kv.substr(0, eq), v);
+    }
+    for (size_t b = 0; b < run_formats.size();) {
+      size_t e = run_formats.find(',', b);
+      if (e == std::string::npos) e = run_formats.size();
+      if (e > b) ro.formats.push_back(run_formats.substr(b, e - b));
+      b = e + 1;
+    }
+    ro.progress = isatty(STDERR_FILENO);
+    return guarded([&] {
+      sds::Driver d(driver_options(run_opts));
+      std::optional<sds::model::Model> m = d.check(run_file);
+      print_diagnostics(d, run_opts);
+      if (!m) return kGenomeErrors;
+      sds::RunOutcome r = sds::run_genome(*m, run_file, ro);
+      if (r.exit_code != 0) {
+        std::cerr << "sdsc run: error: " << r.message << "\n";
+        return r.exit_code;
+      }
+      std::cerr << run_file << ": " << r.steps << " steps, " << r.cells << " cells, " << r.frames
+                << " frames written to " << r.out_dir << "\n";
+      return kOk;
+    });
   }
   return kUsage;
 }

@@ -1,0 +1,201 @@
+#include "embryo.h"
+
+#include <cmath>
+
+#include "abi/sds_kernel.h"
+#include "mesh/embryo.h"
+#include "support/diagnostics.h"
+
+namespace sds {
+namespace {
+
+// What an embryo expression may read about one cell.
+struct CellContext {
+  const model::Model& m;
+  const std::vector<double>& params;
+  double pos[3] = {0, 0, 0};
+  double radius = 0, volume = 0, mass = 0, neighbours = 0, time = 0;
+  bool boundary = false;
+  uint64_t id = 0, seed = 0;
+};
+
+struct Val {
+  double v[3] = {0, 0, 0};
+};
+
+Val scalar(double x) {
+  Val r;
+  r.v[0] = x;
+  return r;
+}
+
+Val eval(const model::Expr& e, const CellContext& c);
+
+double num(const model::Expr& e, const CellContext& c) { return eval(e, c).v[0]; }
+
+Val eval(const model::Expr& e, const CellContext& c) {
+  using model::Op;
+  auto k = [&](size_t i) { return num(e.kids[i], c); };
+  switch (e.op) {
+    case Op::Const: return scalar(e.value);
+    case Op::Param: return scalar(c.params.at(static_cast<size_t>(e.index)));
+    case Op::Field: return scalar(eval_field(c.m, static_cast<size_t>(e.index), c.pos, c.time, c.params));
+    case Op::Cell:
+      switch (e.cell) {
+        case model::CellVar::X: return scalar(c.pos[0]);
+        case model::CellVar::Y: return scalar(c.pos[1]);
+        case model::CellVar::Z: return scalar(c.pos[2]);
+        case model::CellVar::Position: { Val r; for (int i = 0; i < 3; ++i) r.v[i] = c.pos[i]; return r; }
+        case model::CellVar::Radius: return scalar(c.radius);
+        case model::CellVar::Volume: return scalar(c.volume);
+        case model::CellVar::Mass: return scalar(c.mass);
+        case model::CellVar::Neighbours: return scalar(c.neighbours);
+        case model::CellVar::OnBoundary: return scalar(c.boundary ? 1 : 0);
+        case model::CellVar::Time: return scalar(c.time);
+        case model::CellVar::Dt: return scalar(c.m.world.dt);
+        default: return scalar(0);  // age, generation: 0 in the embryo
+      }
+    case Op::Vec: {
+      Val r;
+      for (size_t i = 0; i < e.kids.size() && i < 3; ++i) r.v[i] = k(i);
+      return r;
+    }
+    case Op::Component: return scalar(eval(e.kids[0], c).v[e.component]);
+    case Op::Neg: { Val r = eval(e.kids[0], c); for (double& x : r.v) x = -x; return r; }
+    case Op::Add: case Op::Sub: {
+      Val a = eval(e.kids[0], c), b = eval(e.kids[1], c);
+      for (int i = 0; i < 3; ++i) a.v[i] = e.op == Op::Add ? a.v[i] + b.v[i] : a.v[i] - b.v[i];
+      return a;
+    }
+    case Op::Mul: case Op::Div: {
+      bool vl = e.kids[0].type == model::Type::Vec, vr = e.kids[1].type == model::Type::Vec;
+      Val a = eval(e.kids[0], c), b = eval(e.kids[1], c);
+      if (!vl && !vr) return scalar(e.op == Op::Mul ? a.v[0] * b.v[0] : a.v[0] / b.v[0]);
+      Val v = vl ? a : b;
+      double s = vl ? b.v[0] : a.v[0];
+      for (double& x : v.v) x = e.op == Op::Mul ? x * s : x / s;
+      return v;
+    }
+    case Op::Call:
+      switch (e.fn) {
+        case model::Builtin::Random: return scalar(sds_random(c.seed, c.id, 0, static_cast<uint64_t>(e.call_site)));
+        case model::Builtin::Length: { Val v = eval(e.kids[0], c); return scalar(std::sqrt(v.v[0] * v.v[0] + v.v[1] * v.v[1] + v.v[2] * v.v[2])); }
+        case model::Builtin::Dot: { Val a = eval(e.kids[0], c), b = eval(e.kids[1], c); return scalar(a.v[0] * b.v[0] + a.v[1] * b.v[1] + a.v[2] * b.v[2]); }
+        case model::Builtin::Normalize: {
+          Val v = eval(e.kids[0], c);
+          double l = std::sqrt(v.v[0] * v.v[0] + v.v[1] * v.v[1] + v.v[2] * v.v[2]);
+          for (double& x : v.v) x = l > 0 ? x / l : 0;
+          return v;
+        }
+        default: break;
+      }
+      [[fallthrough]];
+    default: {
+      // Every other form is a pure function of its scalar arguments.
+      model::Expr folded = e;
+      for (auto& kid : folded.kids) {
+        double v = num(kid, c);
+        kid = model::Expr{};
+        kid.op = Op::Const;
+        kid.value = v;
+      }
+      return scalar(model::eval_const(folded, c.params));
+    }
+    case Op::IsTissue: case Op::Protein: case Op::State: case Op::GeneActivity: case Op::GeneOn:
+      SDS_CHECK(false, "embryo: sema let a cell-state read into the embryo");
+  }
+}
+
+}  // namespace
+
+double eval_field(const model::Model& m, size_t field, const double pos[3], double time,
+                  const std::vector<double>& params) {
+  CellContext c{m, params};
+  for (int i = 0; i < 3; ++i) c.pos[i] = pos[i];
+  c.time = time;
+  return num(m.fields.at(field).value, c);
+}
+
+std::optional<Organism> make_embryo(const model::Model& m, const std::vector<double>& params, std::string* error) {
+  const model::Shape& s = m.shape;
+  if (m.world.dimensions != 2) {
+    *error = "3D embryos (sphere, ellipsoid, box) are not supported by this runtime yet";
+    return std::nullopt;
+  }
+  double cells = static_cast<double>(std::max<int64_t>(s.cells, 7));
+  Complex k(2);
+  switch (s.kind) {
+    case model::ShapeKind::Disk:
+    case model::ShapeKind::Ellipse: {
+      // A disk of r rings has 1 + 3r(r+1) cells.
+      int rings = std::max(1, static_cast<int>(std::lround((-3 + std::sqrt(9 + 12 * (cells - 1))) / 6)));
+      double R = s.kind == model::ShapeKind::Disk ? s.a : 1.0;
+      k = mesh::disk_embryo(rings, R / rings, 0.0, m.world.seed);
+      if (s.kind == model::ShapeKind::Ellipse) {
+        for (CellIndex c : k.cells()) {
+          double* p = k.position_data(c);
+          p[0] *= s.a;
+          p[1] *= s.b;
+        }
+        double spacing = std::sqrt(M_PI * s.a * s.b / cells);
+        for (CellIndex c : k.cells()) k.set_radius(c, spacing / 2);
+      }
+      break;
+    }
+    case model::ShapeKind::Rect: {
+      double spacing = std::sqrt(s.a * s.b / cells);
+      int nx = std::max(1, static_cast<int>(std::lround(s.a / spacing)));
+      int ny = std::max(1, static_cast<int>(std::lround(s.b / spacing)));
+      k = mesh::rect_embryo(nx, ny, 1.0, 0.0, m.world.seed);
+      double sx = s.a / nx, sy = s.b / ny;
+      for (CellIndex c : k.cells()) {
+        double* p = k.position_data(c);
+        p[0] = p[0] * sx - s.a / 2;
+        p[1] = p[1] * sy - s.b / 2;
+        k.set_radius(c, std::min(sx, sy) / 2);
+      }
+      break;
+    }
+    default:
+      *error = std::string("'") + model::to_string(s.kind) + "' embryos are not supported by this runtime yet";
+      return std::nullopt;
+  }
+  Organism org(std::move(k));
+  org.resize(m.proteins.size(), m.states.size(), m.genes.size());
+  Complex& cx = org.complex;
+  // Per-cell context, then the rules in file order.
+  std::vector<double> area(cx.cell_slots(), 0.0);
+  for (SimplexIndex t : cx.simplices())
+    for (int j = 0; j < 3; ++j) area[cx.simplex(t)[static_cast<size_t>(j)]] += cx.signed_volume(t) / 3;
+  for (size_t st = 0; st < m.states.size(); ++st) {
+    double v = model::eval_const(m.states[st].init, params);
+    for (CellIndex c : cx.cells()) org.state[st][c] = v;
+  }
+  for (CellIndex c : cx.cells()) org.mass[c] = cell_mass(2, cx.radius(c));
+  for (const model::EmbryoRule& r : m.embryo) {
+    for (CellIndex c : cx.cells()) {
+      CellContext ctx{m, params};
+      const double* p = cx.position_data(c);
+      ctx.pos[0] = p[0];
+      ctx.pos[1] = p[1];
+      ctx.radius = cx.radius(c);
+      ctx.volume = area[c];
+      ctx.mass = org.mass[c];
+      ctx.neighbours = static_cast<double>(cx.valence(c));
+      ctx.boundary = cx.on_boundary(c);
+      ctx.id = cx.id(c);
+      ctx.seed = m.world.seed;
+      if (num(r.where, ctx) == 0) continue;
+      switch (r.kind) {
+        case model::EmbryoRuleKind::Tissue: org.tissue[c] = r.target; break;
+        case model::EmbryoRuleKind::SetState: org.state[static_cast<size_t>(r.target)][c] = num(r.value, ctx); break;
+        case model::EmbryoRuleKind::SetProtein:
+          org.protein[static_cast<size_t>(r.target)][c] = std::min(1.0, std::max(0.0, num(r.value, ctx)));
+          break;
+      }
+    }
+  }
+  return org;
+}
+
+}  // namespace sds

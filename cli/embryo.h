@@ -1,0 +1,22 @@
+// The initial organism of a genome: the embryo's shape meshed with cells, then
+// its `tissue`/`set ... where` rules applied in file order. Bridges the
+// checked model (compiler side) and the organism (runtime side).
+#pragma once
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "model/model.h"
+#include "sim/organism.h"
+
+namespace sds {
+
+// Builds the embryo with the given parameter values; nullopt with *error set
+// when the shape cannot be built.
+std::optional<Organism> make_embryo(const model::Model& m, const std::vector<double>& params, std::string* error);
+
+// Evaluates a field at a point and time (fields read x, y, z, time, params, fields).
+double eval_field(const model::Model& m, size_t field, const double pos[3], double time,
+                  const std::vector<double>& params);
+
+}  // namespace sds

@@ -1,0 +1,122 @@
+// One organism developing under one genome: the step as a fixed sequence of
+// named stages (spec §5): kernel -> proteins -> growth -> actions -> physics ->
+// mesh. Deterministic for a given seed whatever the thread count: only the
+// kernel stage runs in parallel, on disjoint cell ranges.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "abi/sds_kernel.h"
+#include "diffusion/diffusion.h"
+#include "physics/physics.h"
+#include "sim/organism.h"
+
+namespace sds {
+
+// What the runtime needs of a genome: plain data, no compiler type.
+struct GenomeSpec {
+  struct Protein {
+    std::string name;
+    double diffusion = 0, decay = 0;
+  };
+  int dimensions = 2;
+  double dt = 0.01;
+  uint64_t seed = 1;
+  double spring = 10, volume = 5, damping = 0.5;
+  bool collisions = true;
+  int64_t max_cells = 1000000;
+  std::vector<Protein> proteins;
+  std::vector<std::string> tissues, states, genes, fields;
+  std::vector<double> params;
+  // The compiled kernel (JIT) or the reference interpreter behind the same
+  // signature; must be callable from several threads on disjoint ranges.
+  std::function<void(const SdsCells*, const SdsGlobals*, const SdsOutputs*, int64_t, int64_t)> kernel;
+};
+
+// Why a run stopped early (spec §7, exit 3).
+struct SimError {
+  std::string stage;    // "kernel", "proteins", ...
+  int64_t step = 0;
+  uint64_t cell = 0;    // cell id, when one cell is to blame
+  bool has_cell = false;
+  std::string message;
+};
+
+struct StageTimes {
+  static constexpr int kStages = 6;
+  static constexpr std::array<const char*, kStages> names = {"kernel", "proteins", "growth", "actions", "physics", "mesh"};
+  std::array<double, kStages> seconds{};
+};
+
+class Simulation {
+ public:
+  Simulation(GenomeSpec genome, Organism organism, int threads = 1);
+
+  // Advances one step; false (with error()) when the run must stop.
+  bool step();
+  const SimError& error() const { return error_; }
+
+  int64_t steps_done() const { return step_; }
+  double time() const { return time_; }
+  const Organism& organism() const { return org_; }
+  Organism& organism() { return org_; }
+  const GenomeSpec& genome() const { return genome_; }
+  const StageTimes& times() const { return times_; }
+  // Last computed field values per cell slot ([field][slot]).
+  const std::vector<std::vector<double>>& fields() const { return field_; }
+
+  // Σ_i V_i P_i for protein p (V_i: the cell's dual-region measure).
+  double protein_amount(size_t p) const;
+  double mean_radius() const;
+  double elastic_energy() const;
+  // Dual-region measure of every cell slot (barycentric share of incident simplices).
+  std::vector<double> cell_volumes() const;
+  // A hash of the whole state (positions, radii, every per-cell array, the
+  // topology), for determinism tests.
+  uint64_t state_hash() const;
+
+ private:
+  bool stage_kernel();
+  bool stage_proteins();
+  bool stage_growth();
+  bool stage_actions();
+  bool stage_physics();
+  bool stage_mesh();
+  bool fail(const char* stage, const std::string& msg, int64_t cell_slot = -1);
+  bool diffuse();
+  // Live cells as compact indices 0..n-1 (for the diffusion and physics
+  // libraries, which take dense arrays), with edges and triangles in them.
+  void compact();
+
+  std::vector<CellIndex> live_;
+  std::vector<int32_t> compact_of_;
+  std::vector<std::array<int32_t, 3>> triangles_;
+  std::vector<std::array<int32_t, 2>> edges_;
+  diffusion::Diffuser diffuser_;
+  physics::Physics<2> physics2_;
+
+  GenomeSpec genome_;
+  Organism org_;
+  int threads_;
+  int64_t step_ = 0;
+  double time_ = 0;
+  SimError error_;
+  StageTimes times_;
+
+  // Kernel inputs (snapshots) and outputs, sized to the cell slots.
+  struct Buffers;
+  std::vector<double> x_, y_, z_, volume_;
+  std::vector<uint8_t> boundary_;
+  std::vector<uint64_t> ids_;
+  std::vector<int32_t> nbr_begin_, nbr_index_;
+  std::vector<std::vector<double>> gene_out_, rate_, field_, state_val_, protein_val_;
+  std::vector<std::vector<uint8_t>> state_set_, protein_set_;
+  std::vector<double> growth_, move_[3], divdir_[3];
+  std::vector<uint8_t> die_, divide_;
+  std::vector<int32_t> become_;
+};
+
+}  // namespace sds

@@ -1,6 +1,8 @@
 // Cell death in 2D (Figure 26): successive edge removal by flips, then the cell leaves.
 #include "topology/topology2d.h"
 
+#include "topology/heavy_validation.h"
+
 #include <algorithm>
 #include <iterator>
 
@@ -134,9 +136,7 @@ bool remove_star(Complex& k, CellIndex c) {
   return true;
 }
 
-}  // namespace
-
-bool kill(Complex& k, CellIndex c) {
+bool kill_any(Complex& k, CellIndex c) {
   if (!k.alive(c)) return false;
   if (k.cell_count() == 1) {  // the last cell of a single-cell organism
     k.remove_cell(c);
@@ -146,6 +146,14 @@ bool kill(Complex& k, CellIndex c) {
   bool closed;
   if (!k.link_2d(c, ring, closed)) return false;
   return closed ? kill_internal(k, c) : kill_boundary(k, c);
+}
+
+}  // namespace
+
+bool kill(Complex& k, CellIndex c) {
+  bool ok = kill_any(k, c);
+  heavy_validate(k, "kill");
+  return ok;
 }
 
 }  // namespace sds::topo2d

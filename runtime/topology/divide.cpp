@@ -2,6 +2,8 @@
 // from it (Figure 23), and the direction of least resistance.
 #include "topology/topology2d.h"
 
+#include "topology/heavy_validation.h"
+
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
@@ -77,6 +79,7 @@ Division realise(Complex& k, CellIndex c, const std::vector<Tri>& tris, const Ei
       for (CellIndex& x : u) x = x == kFore ? fore : x == kAft ? c : x;
       k.add_triangle(u[0], u[1], u[2]);
     }
+    heavy_validate(k, "divide");
     return {true, fore, c};
   }
   return {};

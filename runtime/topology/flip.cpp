@@ -1,6 +1,8 @@
 // Edge flip (edge exchange) and the Delaunay balancing pass built on it.
 #include "topology/topology2d.h"
 
+#include "topology/heavy_validation.h"
+
 #include <cmath>
 
 namespace sds::topo2d {
@@ -55,6 +57,7 @@ bool flip(Complex& k, CellIndex a, CellIndex b) {
   k.remove_simplex(e.t2);
   k.add_triangle(a, e.d, e.c);
   k.add_triangle(e.d, b, e.c);
+  heavy_validate(k, "flip");
   return true;
 }
 

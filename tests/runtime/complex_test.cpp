@@ -148,3 +148,30 @@ TEST_CASE("validate() catches a dangling cell", "[runtime][complex][validate]") 
   REQUIRE(k.validate().size() == 1);
   REQUIRE(reports(k, "cell 4 (id 4) is dangling"));
 }
+
+TEST_CASE("the dimension-generic parts hold tetrahedra", "[runtime][complex][3d]") {
+  Complex k(3);
+  auto add = [&](double x, double y, double z) {
+    double p[3] = {x, y, z};
+    return k.add_cell(p, 0.5);
+  };
+  add(0, 0, 0), add(1, 0, 0), add(0, 1, 0), add(0, 0, 1);
+  k.add_simplex({0, 1, 2, 3});
+  REQUIRE(k.signed_volume(0) == Approx(1.0 / 6));
+  require_valid(k);
+  add(0, 0, -1);
+  SECTION("two tetrahedra on a face, consistently oriented") {
+    k.add_simplex({0, 2, 1, 4});
+    REQUIRE(k.signed_volume(1) == Approx(1.0 / 6));
+    require_valid(k);
+    REQUIRE(k.neighbours(0) == cells_of({1, 2, 3, 4}));
+  }
+  SECTION("inverted, inconsistent, and a face in three tetrahedra") {
+    k.add_simplex({0, 1, 2, 4});  // negative volume, and shares face 012 with the same orientation
+    REQUIRE(reports(k, "is not positively oriented"));
+    REQUIRE(reports(k, "face (0 1 2) is shared by"));
+    add(0.2, 0.2, 2);
+    k.add_simplex({0, 1, 2, 5});
+    REQUIRE(reports(k, "face (0 1 2) belongs to 3 simplices"));
+  }
+}

@@ -236,6 +236,7 @@ RunOutcome run_genome(const model::Model& m, const std::string& genome_path, con
   }
   if (opt.progress) std::fprintf(stderr, "\n");
   out.steps = steps;
+  out.state_hash = sim.state_hash();
   out.cells = static_cast<int64_t>(sim.organism().complex.cell_count());
   out.out_dir = dir;
   return out;

@@ -28,6 +28,7 @@ struct RunOutcome {
   std::string message;   // what to print when exit_code != 0
   int64_t steps = 0, frames = 0, cells = 0;
   std::string out_dir;
+  uint64_t state_hash = 0;  // of the final state: equal runs have equal hashes
 };
 
 RunOutcome run_genome(const model::Model& m, const std::string& genome_path, const RunOptions& opt);

@@ -271,7 +271,8 @@ int main(int argc, char** argv) {
         return r.exit_code;
       }
       std::cerr << run_file << ": " << r.steps << " steps, " << r.cells << " cells, " << r.frames
-                << " frames written to " << r.out_dir << "\n";
+                << " frames written to " << r.out_dir << " (state hash " << std::hex << r.state_hash << std::dec
+                << ")\n";
       return kOk;
     });
   }

@@ -4,4 +4,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/deps.sh
 bash scripts/build.sh
-./build/cli/sdsc check examples/segmentation.genome && echo "examples/segmentation.genome: ok"
+./build/cli/sdsc run examples/segmentation.genome --steps 1000 --every 100 --format vtu,svg,png,csv
+echo "open out/segmentation/series.pvd in ParaView, or look at out/segmentation/frames/step_001000.png"

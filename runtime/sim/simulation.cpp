@@ -165,7 +165,8 @@ bool Simulation::stage_kernel() {
   out.protein_set = ps.data();
 
   int64_t total = static_cast<int64_t>(n);
-  int workers = total < 4096 ? 1 : threads_;
+  // Disjoint ranges of at least 64 cells per thread (results do not depend on the split).
+  int workers = static_cast<int>(std::min<int64_t>(threads_, total / 64 + 1));
   if (workers == 1) {
     genome_.kernel(&cells, &globals, &out, 0, total);
   } else {
@@ -330,6 +331,8 @@ bool Simulation::stage_physics() {
     fx[i] = c < move_[0].size() && std::isfinite(move_[0][c]) ? move_[0][c] : 0.0;
     fy[i] = c < move_[1].size() && std::isfinite(move_[1][c]) ? move_[1][c] : 0.0;
   }
+  before_physics_.assign(k.cell_slots() * 2, 0.0);
+  for (CellIndex c : live_) std::copy(k.position_data(c), k.position_data(c) + 2, &before_physics_[2 * c]);
   physics::Bodies<2> bodies{{x, y}, {vx, vy}, m, r, {fx, fy}};
   physics::Connectivity<2> conn{edges_, triangles_};
   physics::Params params;
@@ -373,17 +376,46 @@ double Simulation::elastic_energy() const {
   return physics::Physics<2>::energy(bodies, conn, params).elastic();
 }
 
+// --- 6. mesh maintenance: Delaunay-ward flips; no inverted simplex survives ---
+// A triangle that physics turned over is first repaired by edge exchange (the
+// seed's Figure 24: a flip of one of its edges); what flips cannot repair
+// gets its cells' positions from before the physics stage back, where every
+// triangle was positive (their velocities are zeroed): the step is then a
+// smaller one for those cells, never an invalid complex.
 bool Simulation::stage_mesh() {
   Complex& k = org_.complex;
-  if (k.dim() == 2) topo2d::balance(k, 4);
-  for (SimplexIndex s = 0; s < k.simplex_slots(); ++s) {
-    if (!k.simplex_alive(s)) continue;
-    double a = k.signed_volume(s);
-    if (!(a > 0)) {
-      return fail("mesh", "a simplex is inverted (signed measure " + std::to_string(a) +
-                              ") and mesh maintenance could not repair it", k.simplex(s)[0]);
+  if (k.dim() != 2) return true;
+  topo2d::balance(k, 4);
+  auto inverted = [&] {
+    std::vector<SimplexIndex> bad;
+    for (SimplexIndex s = 0; s < k.simplex_slots(); ++s)
+      if (k.simplex_alive(s) && !(k.signed_volume(s) > 0)) bad.push_back(s);
+    return bad;
+  };
+  std::vector<SimplexIndex> bad = inverted();
+  for (int pass = 0; pass < 3 && !bad.empty(); ++pass) {
+    for (SimplexIndex s : bad) {
+      if (!k.simplex_alive(s) || k.signed_volume(s) > 0) continue;
+      Simplex t = k.simplex(s);
+      for (int e = 0; e < 3; ++e)
+        if (topo2d::flip(k, t[static_cast<size_t>(e)], t[static_cast<size_t>((e + 1) % 3)])) break;
     }
+    bad = inverted();
   }
+  for (size_t guard = 0; !bad.empty() && guard <= k.cell_slots(); ++guard) {
+    for (SimplexIndex s : bad) {
+      for (int j = 0; j < 3; ++j) {
+        CellIndex c = k.simplex(s)[static_cast<size_t>(j)];
+        if (2 * static_cast<size_t>(c) + 1 >= before_physics_.size()) continue;
+        std::copy(&before_physics_[2 * c], &before_physics_[2 * c] + 2, k.position_data(c));
+        org_.velocity[2 * c] = org_.velocity[2 * c + 1] = 0;
+      }
+    }
+    bad = inverted();
+  }
+  if (!bad.empty())
+    return fail("mesh", "a simplex is inverted (signed measure " + std::to_string(k.signed_volume(bad[0])) +
+                            ") and mesh maintenance could not repair it", k.simplex(bad[0])[0]);
   return true;
 }
 

@@ -91,6 +91,7 @@ class Simulation {
   // libraries, which take dense arrays), with edges and triangles in them.
   void compact();
 
+  std::vector<double> before_physics_;  // positions (dim per slot) before the physics stage
   std::vector<CellIndex> live_;
   std::vector<int32_t> compact_of_;
   std::vector<std::array<int32_t, 3>> triangles_;

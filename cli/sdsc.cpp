@@ -97,6 +97,9 @@ int guarded(const std::function<int()>& fn) {
   } catch (const std::exception& e) {
     std::cerr << "sdsc: internal error: " << e.what() << "\nThis is a bug in sdsc, not in your genome.\n";
     return kInternal;
+  } catch (...) {  // libraries may throw anything (ANTLR once threw a const char*)
+    std::cerr << "sdsc: internal error: an unknown exception\nThis is a bug in sdsc, not in your genome.\n";
+    return kInternal;
   }
   return rc;
 }

@@ -167,15 +167,21 @@ size_t edit_distance(const std::string& a, const std::string& b) {
 }
 
 std::string closest_name(const std::string& name, const std::vector<std::string>& candidates) {
+  // Close enough: at most a third of the name's letters differ (and at least one allowed).
+  size_t allowed = std::max<size_t>(1, name.size() / 3);
+  // Nobody misspells a 100-letter name, and the distance is quadratic in length:
+  // a megabyte-long name must not take hours to find no suggestion.
+  if (name.size() > 64) return std::string();
   std::string best;
   size_t best_d = SIZE_MAX;
   for (const std::string& c : candidates) {
     if (c == name) continue;
+    // The distance is at least the difference in length: skip hopeless ones cheaply.
+    size_t gap = c.size() > name.size() ? c.size() - name.size() : name.size() - c.size();
+    if (gap > allowed || gap >= best_d) continue;
     size_t d = edit_distance(name, c);
     if (d < best_d) { best_d = d; best = c; }
   }
-  // Close enough: at most a third of the name's letters differ (and at least one allowed).
-  size_t allowed = std::max<size_t>(1, name.size() / 3);
   return best_d <= allowed ? best : std::string();
 }
 

@@ -24,7 +24,15 @@ SourceRange token_range(FileId f, const antlr4::Token* t) {
   r.file = f;
   if (!t) return r;
   r.begin = {static_cast<int32_t>(t->getLine()), static_cast<int32_t>(t->getCharPositionInLine()) + 1};
-  std::string text = t->getType() == antlr4::Token::EOF ? "" : t->getText();
+  // Every token but an unterminated comment lies on one line, and ANTLR's
+  // indices count code points: the length is stop - start + 1, no text copy.
+  if (t->getType() != GenomeLexer::UNTERMINATED_COMMENT) {
+    int32_t len = t->getType() == antlr4::Token::EOF || t->getStopIndex() < t->getStartIndex()
+                      ? 0 : static_cast<int32_t>(t->getStopIndex() - t->getStartIndex() + 1);
+    r.end = {r.begin.line, r.begin.col + len};
+    return r;
+  }
+  std::string text = t->getText();
   int32_t line = r.begin.line, col = r.begin.col;
   for (size_t i = 0; i < text.size();) {
     unsigned char c = static_cast<unsigned char>(text[i]);
@@ -510,6 +518,8 @@ class Builder {
 
   ast::ExprPtr expr(G::ExprContext* c) {
     using ast::BinOp;
+    // The common case first: each failed dynamic_cast costs.
+    if (auto* x = dynamic_cast<G::PostfixExprContext*>(c)) return postfix(x->postfix());
     if (auto* x = dynamic_cast<G::OrExprContext*>(c)) return binary(c, BinOp::Or, x->expr(0), x->expr(1));
     if (auto* x = dynamic_cast<G::AndExprContext*>(c)) return binary(c, BinOp::And, x->expr(0), x->expr(1));
     if (auto* x = dynamic_cast<G::NotExprContext*>(c)) return unary(c, ast::UnOp::Not, x->expr());
@@ -564,6 +574,12 @@ class Builder {
 
   ast::ExprPtr primary(G::PrimaryContext* c) {
     SourceRange r = range(c);
+    if (auto* n = dynamic_cast<G::NameExprContext*>(c)) {
+      auto e = std::make_unique<ast::Expr>(ast::ExprKind::Name, r);
+      e->name.parts.push_back(n->ID()->getText());
+      e->name.range = r;
+      return e;
+    }
     if (auto* x = dynamic_cast<G::NumberLitContext*>(c)) {
       auto e = std::make_unique<ast::Expr>(ast::ExprKind::Number, r);
       e->number = std::strtod(x->NUMBER()->getText().c_str(), nullptr);
@@ -627,6 +643,52 @@ class Builder {
 
 }  // namespace
 
+// Parses each top-level item with SLL prediction and no error recovery;
+// null when any item does not parse cleanly (the caller then parses the
+// whole file the slow way, which reports the errors).
+std::unique_ptr<ast::File> parse_by_items(FileId id, const std::vector<std::unique_ptr<antlr4::Token>>& all) {
+  auto file = std::make_unique<ast::File>();
+  file->id = id;
+  Builder builder(id);
+  size_t begin = 0;
+  int depth = 0;
+  for (size_t i = 0; i < all.size(); ++i) {
+    const antlr4::Token* t = all[i].get();
+    if (t->getStopIndex() == t->getStartIndex()) {  // one character: maybe a bracket or ';'
+      std::string text = t->getText();
+      char ch = text.empty() ? '\0' : text[0];
+      if (ch == '(' || ch == '[' || ch == '{') ++depth;
+      if (ch == ')' || ch == ']' || ch == '}') --depth;
+      if (depth < 0) return nullptr;
+      bool ends = depth == 0 && (ch == ';' || ch == '}');
+      // `module m(...) { ... }` and blocks end at '}'; a '}' closing a
+      // protein block inside a module body is at depth > 0, so not an end.
+      if (!ends) continue;
+    } else {
+      continue;
+    }
+    std::vector<std::unique_ptr<antlr4::Token>> chunk;
+    for (size_t k = begin; k <= i; ++k) chunk.push_back(std::make_unique<antlr4::CommonToken>(all[k].get()));
+    chunk.push_back(eof_token(chunk));
+    antlr4::ListTokenSource source(std::move(chunk));
+    antlr4::CommonTokenStream tokens(&source);
+    GenomeParser parser(&tokens);
+    parser.removeErrorListeners();
+    parser.getInterpreter<antlr4::atn::ParserATNSimulator>()->setPredictionMode(antlr4::atn::PredictionMode::SLL);
+    parser.setErrorHandler(std::make_shared<antlr4::BailErrorStrategy>());
+    try {
+      G::ItemContext* item = parser.item();
+      if (tokens.LA(1) != antlr4::Token::EOF) return nullptr;
+      file->items.push_back(builder.item(item));
+    } catch (const antlr4::ParseCancellationException&) {
+      return nullptr;
+    }
+    begin = i + 1;
+  }
+  if (begin != all.size() || depth != 0) return nullptr;
+  return file;
+}
+
 std::unique_ptr<ast::File> parse_file(FileId id, const SourceManager& sm, Diagnostics& diags,
                                       const ParseLimits& limits) {
   const SourceFile& src = sm.file(id);
@@ -660,6 +722,12 @@ std::unique_ptr<ast::File> parse_file(FileId id, const SourceManager& sm, Diagno
       }
       all = std::move(good);
     }
+    // Fast path: parse the file one top-level item at a time (split where the
+    // bracket depth returns to 0 after a ';' or '}'), so each item's parse
+    // tree is freed before the next is built: a large genome then needs little
+    // memory and few page faults. Any problem, and the whole file is parsed
+    // again below, with error recovery and full diagnostics.
+    if (auto fast = parse_by_items(id, all)) return fast;
     all.push_back(eof_token(all));
     antlr4::ListTokenSource source(std::move(all));
     antlr4::CommonTokenStream tokens(&source);

@@ -1,6 +1,11 @@
-# sdsc: the one program that sees both worlds (compiler and runtime).
-add_executable(sdsc sdsc.cpp run.cpp embryo.cpp)
-target_link_libraries(sdsc PRIVATE sds_driver sds_sim sds_mesh sds_io CLI11::CLI11)
+# sds_app: what joins the two worlds (a checked genome -> a running
+# simulation and its outputs); sdsc and the step benchmark use it.
+add_library(sds_app STATIC run.cpp embryo.cpp)
+target_include_directories(sds_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sds_app PUBLIC sds_driver sds_sim sds_mesh sds_io)
+
+add_executable(sdsc sdsc.cpp)
+target_link_libraries(sdsc PRIVATE sds_app CLI11::CLI11)
 target_compile_definitions(sdsc PRIVATE
   SDS_VERSION="${PROJECT_VERSION}"
   SDS_SOURCE_STDLIB_DIR="${PROJECT_SOURCE_DIR}/stdlib")

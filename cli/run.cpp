@@ -101,6 +101,24 @@ io::Frame make_frame(const Simulation& sim, const model::Model& m, const std::ve
 
 }  // namespace
 
+void fill_genome_spec(const model::Model& m, const std::vector<double>& params, GenomeSpec& spec) {
+  spec.dimensions = m.world.dimensions;
+  spec.dt = m.world.dt;
+  spec.seed = m.world.seed;
+  spec.spring = m.world.spring;
+  spec.volume = m.world.volume;
+  spec.damping = m.world.damping;
+  spec.collisions = m.world.collisions;
+  spec.max_cells = m.world.max_cells;
+  for (const auto& p : m.proteins)
+    spec.proteins.push_back({p.name, model::eval_const(p.diffusion, params), model::eval_const(p.decay, params)});
+  for (const auto& t : m.tissues) spec.tissues.push_back(t.name);
+  for (const auto& s : m.states) spec.states.push_back(s.name);
+  for (const auto& g : m.genes) spec.genes.push_back(g.name);
+  for (const auto& f : m.fields) spec.fields.push_back(f.name);
+  spec.params = params;
+}
+
 RunOutcome run_genome(const model::Model& m, const std::string& genome_path, const RunOptions& opt) {
   if (!m.runnable) return usage(genome_path + " is a library module (no world/embryo block): nothing to run");
   std::vector<double> params;
@@ -133,21 +151,8 @@ RunOutcome run_genome(const model::Model& m, const std::string& genome_path, con
   // The genome's kernel: JIT-compiled, or the reference interpreter.
   ir::Kernel kernel = lower(m, name);
   GenomeSpec spec;
-  spec.dimensions = m.world.dimensions;
-  spec.dt = m.world.dt;
-  spec.seed = opt.seed >= 0 ? static_cast<uint64_t>(opt.seed) : m.world.seed;
-  spec.spring = m.world.spring;
-  spec.volume = m.world.volume;
-  spec.damping = m.world.damping;
-  spec.collisions = m.world.collisions;
-  spec.max_cells = m.world.max_cells;
-  for (const auto& p : m.proteins)
-    spec.proteins.push_back({p.name, model::eval_const(p.diffusion, params), model::eval_const(p.decay, params)});
-  for (const auto& t : m.tissues) spec.tissues.push_back(t.name);
-  for (const auto& s : m.states) spec.states.push_back(s.name);
-  for (const auto& g : m.genes) spec.genes.push_back(g.name);
-  for (const auto& f : m.fields) spec.fields.push_back(f.name);
-  spec.params = params;
+  fill_genome_spec(m, params, spec);
+  if (opt.seed >= 0) spec.seed = static_cast<uint64_t>(opt.seed);
   std::unique_ptr<Jit> jit;
   std::unique_ptr<CompiledKernel> compiled;
   if (opt.interpret) {

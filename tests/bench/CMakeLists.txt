@@ -12,3 +12,8 @@ add_executable(sds_bench_kernels kernels/bench_kernels.cpp kernels/handwritten.c
 target_link_libraries(sds_bench_kernels PRIVATE sds_driver)
 target_compile_definitions(sds_bench_kernels PRIVATE SDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_source_files_properties(kernels/handwritten.cpp PROPERTIES COMPILE_OPTIONS "-O3;-march=native")
+
+# Full-step benchmark (2D runtime): scripts/bench-step.sh; built, never run by CTest.
+add_executable(sds_bench_step step/bench_step.cpp)
+target_link_libraries(sds_bench_step PRIVATE sds_app)
+target_compile_definitions(sds_bench_step PRIVATE SDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,163 @@
+// Full-step benchmark (issue 4): the 2D step of a genome at 10^3..10^6 cells,
+// without divisions (segmentation) and with them (a growing genome), with the
+// per-stage breakdown, bytes per cell, divisions per second and the machine's
+// memory bandwidth (STREAM triad) measured in the same run. Prints a table and
+// one JSON line. Not a test: nothing here asserts a time.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include "driver/driver.h"
+#include "embryo.h"
+#include "jit/jit.h"
+#include "lower/lower.h"
+#include "mesh/embryo.h"
+#include "run.h"
+#include "sim/simulation.h"
+#include "topology/topology2d.h"
+
+using namespace sds;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+double rss_bytes() {
+  std::ifstream f("/proc/self/statm");
+  double pages = 0, resident = 0;
+  f >> pages >> resident;
+  return resident * static_cast<double>(sysconf(_SC_PAGESIZE));
+}
+
+double triad_gbps() {
+  size_t n = 8u << 20;  // 3 x 64 MiB
+  std::vector<double> a(n, 0), b(n, 1), c(n, 2);
+  double best = 1e300;
+  for (int rep = 0; rep < 5; ++rep) {
+    auto t = Clock::now();
+    for (size_t i = 0; i < n; ++i) a[i] = b[i] + 3.0 * c[i];
+    best = std::min(best, seconds_since(t));
+  }
+  volatile double sink = a[n / 2];
+  (void)sink;
+  return 24.0 * static_cast<double>(n) / best / 1e9;
+}
+
+struct Prepared {
+  model::Model model;
+  ir::Kernel kernel;
+  std::vector<double> params;
+};
+
+Prepared prepare(const std::string& path) {
+  Driver d(DriverOptions{});
+  auto m = d.check(path);
+  if (!m) {
+    std::fprintf(stderr, "%s", d.diagnostics().render_text().c_str());
+    std::exit(1);
+  }
+  return {*m, lower(*m, "bench"), model::default_params(*m)};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  double budget = argc > 1 ? std::atof(argv[1]) : 2.0;  // seconds per measurement
+  int64_t max_cells = argc > 2 ? std::atoll(argv[2]) : 1000000;
+  std::string root = SDS_SOURCE_DIR;
+  struct Case { const char* name; std::string path; };
+  std::vector<Case> cases = {{"segmentation (no divisions)", root + "/examples/segmentation.genome"},
+                             {"growth (divisions)", root + "/tests/e2e/run/grow.genome"}};
+  std::string err;
+  auto jit = Jit::create(2, &err);
+  if (!jit) {
+    std::fprintf(stderr, "JIT: %s\n", err.c_str());
+    return 1;
+  }
+  double bw = triad_gbps();
+  std::printf("memory bandwidth (STREAM triad): %.1f GB/s\n", bw);
+  std::printf("%-28s %9s %7s %12s %9s %8s %8s %8s %8s %8s %8s %8s\n", "genome", "cells", "steps", "cell-steps/s",
+              "B/cell", "kernel%", "protein%", "growth%", "action%", "physic%", "mesh%", "diff ns");
+  std::string json = "{\"bench\":\"step\",\"bandwidth_gbps\":" + std::to_string(bw) + ",\"results\":[";
+  bool first = true;
+  for (const Case& c : cases) {
+    Prepared p = prepare(c.path);
+    auto ck = jit->compile(p.kernel, &err);
+    for (int64_t n = 1000; n <= max_cells; n *= 10) {
+      model::Model m = p.model;
+      m.shape.kind = model::ShapeKind::Disk;
+      m.shape.cells = n;
+      m.shape.a = 0.5 * std::sqrt(static_cast<double>(n));  // spacing about 1
+      double rss0 = rss_bytes();
+      auto org = make_embryo(m, p.params, &err);
+      GenomeSpec spec;
+      fill_genome_spec(m, p.params, spec);
+      SdsKernelFn fn = ck->fn;
+      spec.kernel = [fn](const SdsCells* a, const SdsGlobals* g, const SdsOutputs* o, int64_t b, int64_t e) { fn(a, g, o, b, e); };
+      spec.max_cells = 100 * n;
+      Simulation sim(spec, std::move(*org), 2);
+      int64_t cells0 = static_cast<int64_t>(sim.organism().complex.cell_count());
+      if (!sim.step()) { std::fprintf(stderr, "step failed: %s\n", sim.error().message.c_str()); return 1; }
+      double bytes_per_cell = (rss_bytes() - rss0) / static_cast<double>(cells0);
+      StageTimes before = sim.times();
+      int64_t steps = 0, cell_steps = 0;
+      auto t0 = Clock::now();
+      while (seconds_since(t0) < budget || steps < 2) {
+        cell_steps += static_cast<int64_t>(sim.organism().complex.cell_count());
+        if (!sim.step()) { std::fprintf(stderr, "step failed: %s\n", sim.error().message.c_str()); return 1; }
+        ++steps;
+      }
+      double total = seconds_since(t0);
+      double stage[StageTimes::kStages], sum = 0;
+      for (int s = 0; s < StageTimes::kStages; ++s) {
+        stage[s] = sim.times().seconds[static_cast<size_t>(s)] - before.seconds[static_cast<size_t>(s)];
+        sum += stage[s];
+      }
+      double rate = static_cast<double>(cell_steps) / total;
+      double diff_ns = 1e9 * stage[1] / static_cast<double>(cell_steps);
+      std::printf("%-28s %9lld %7lld %12.4g %9.0f %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %8.1f\n", c.name,
+                  static_cast<long long>(cells0), static_cast<long long>(steps), rate, bytes_per_cell,
+                  100 * stage[0] / sum, 100 * stage[1] / sum, 100 * stage[2] / sum, 100 * stage[3] / sum,
+                  100 * stage[4] / sum, 100 * stage[5] / sum, diff_ns);
+      char buf[600];
+      std::snprintf(buf, sizeof buf,
+                    "%s{\"genome\":\"%s\",\"cells\":%lld,\"final_cells\":%zu,\"steps\":%lld,\"cell_steps_per_s\":%.6g,"
+                    "\"bytes_per_cell\":%.0f,\"stage_seconds\":{\"kernel\":%.4g,\"proteins\":%.4g,\"growth\":%.4g,"
+                    "\"actions\":%.4g,\"physics\":%.4g,\"mesh\":%.4g}}",
+                    first ? "" : ",", c.name, static_cast<long long>(cells0), sim.organism().complex.cell_count(),
+                    static_cast<long long>(steps), rate, bytes_per_cell, stage[0], stage[1], stage[2], stage[3],
+                    stage[4], stage[5]);
+      json += buf;
+      first = false;
+    }
+  }
+  // Divisions per second: internal divisions in random directions on a 10^5-cell disk.
+  {
+    Complex k = mesh::disk_embryo(182, 1.0, 0.0, 1);
+    std::mt19937_64 rng(5);
+    std::vector<CellIndex> cells = k.cells();
+    std::shuffle(cells.begin(), cells.end(), rng);
+    std::uniform_real_distribution<double> u(0, 2 * M_PI);
+    int done = 0, tried = 0;
+    auto t = Clock::now();
+    for (CellIndex c : cells) {
+      if (tried == 20000) break;
+      if (k.on_boundary(c)) continue;
+      ++tried;
+      double a = u(rng);
+      done += topo2d::divide(k, c, Eigen::Vector2d(std::cos(a), std::sin(a))).ok;
+    }
+    double s = seconds_since(t);
+    std::printf("divisions: %d of %d in %.3f s = %.4g divisions/s (on a %zu-cell disk)\n", done, tried, s, done / s,
+                k.cell_count());
+    json += "],\"divisions_per_s\":" + std::to_string(done / s) + "}";
+  }
+  std::printf("%s\n", json.c_str());
+  return 0;
+}

@@ -103,3 +103,9 @@ if(TARGET sds_io)
            $<TARGET_FILE:sds_io_sample> ${CMAKE_CURRENT_BINARY_DIR}/io-sample)
   set_tests_properties(io/python-readback PROPERTIES LABELS io)
 endif()
+
+# --- collision tests: spatial-hash detection vs an O(n²) reference, response, determinism ---
+add_executable(sds_collision_tests ${CMAKE_CURRENT_SOURCE_DIR}/collision/main.cpp
+               ${CMAKE_CURRENT_SOURCE_DIR}/collision/collision_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/collision/alloc_count.cpp)
+target_link_libraries(sds_collision_tests PRIVATE sds_collision Catch2::Catch2)
+catch_discover_tests(sds_collision_tests PROPERTIES LABELS collision)

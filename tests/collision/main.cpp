@@ -1,0 +1,3 @@
+// The collision tests' main.
+#define CATCH_CONFIG_MAIN
+#include <catch2/catch.hpp>

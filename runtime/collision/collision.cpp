@@ -87,22 +87,6 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
         slot[0] = t[0], slot[1] = t[1], slot[2] = t[2];
       }
 
-  // --- connected components (union-find over triangle edges) ---
-  component_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) component_[i] = static_cast<std::int32_t>(i);
-  auto find = [this](std::int32_t v) {
-    while (component_[v] != v) v = component_[v] = component_[component_[v]];
-    return v;
-  };
-  for (const auto& t : mesh.triangles) {
-    if (!valid(t[0]) || !valid(t[1]) || !valid(t[2])) continue;
-    for (int k = 1; k < 3; ++k) {
-      std::int32_t r0 = find(t[0]), r1 = find(t[k]);
-      if (r0 != r1) component_[std::max(r0, r1)] = std::min(r0, r1);
-    }
-  }
-  for (std::size_t i = 0; i < n; ++i) component_[i] = find(static_cast<std::int32_t>(i));
-
   // --- boundary edges (normalised), their triangles' third vertices, tolerances, cell size ---
   edges_.clear();
   edge_third_.clear();
@@ -145,7 +129,12 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
   cell_i_.assign(n, kNoCell);
   cell_j_.assign(n, kNoCell);
   bucket_offset_.assign(table_size_ + 1, 0);
-  auto cell_of = [this](double c) { return static_cast<std::int64_t>(std::floor(c / h_)); };
+  inv_h_ = 1 / h_;
+  auto cell_of = [this](double c) {  // floor(c / h) without the libm call
+    const double q = c * inv_h_;
+    const std::int64_t f = static_cast<std::int64_t>(q);
+    return f - (static_cast<double>(f) > q);
+  };
   const double limit = 1e15 * h_;  // beyond this floor() no longer fits an int64 cell
   for (std::size_t v = 0; v < n; ++v) {
     if (!on_boundary_[v] || !(std::abs(mesh.x[v]) < limit) || !(std::abs(mesh.y[v]) < limit)) continue;
@@ -158,7 +147,8 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
   bucket_cursor_.assign(bucket_offset_.begin(), bucket_offset_.end() - 1);
   for (std::size_t v = 0; v < n; ++v)
     if (cell_i_[v] != kNoCell)
-      bucket_items_[bucket_cursor_[hash_cell(cell_i_[v], cell_j_[v], table_size_)]++] = static_cast<std::uint32_t>(v);
+      bucket_items_[bucket_cursor_[hash_cell(cell_i_[v], cell_j_[v], table_size_)]++] = {cell_i_[v], cell_j_[v],
+                                                                                         static_cast<std::uint32_t>(v)};
 
   // Visits every hashed boundary vertex in the grid cells of box [x0,x1]×[y0,y1] (each once:
   // a vertex is only taken from the bucket of its own cell, which skips hash collisions).
@@ -176,8 +166,8 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
       for (std::int64_t j = j0; j <= j1; ++j) {
         const std::size_t b = hash_cell(i, j, table_size_);
         for (std::uint32_t k = bucket_offset_[b]; k < bucket_offset_[b + 1]; ++k) {
-          const std::uint32_t v = bucket_items_[k];
-          if (cell_i_[v] == i && cell_j_[v] == j) visit(static_cast<std::int32_t>(v));
+          const Item& item = bucket_items_[k];
+          if (item.i == i && item.j == j) visit(static_cast<std::int32_t>(item.v));
         }
       }
   };
@@ -223,6 +213,22 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
   bool any_inside = false;
   for (std::size_t v = 0; v < n; ++v) any_inside = any_inside || inside_tri_[v] >= 0;
   if (any_inside) {
+    // Connected components (union-find over triangle edges): a penetrating cell is pushed
+    // out of the part it penetrated.
+    component_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) component_[i] = static_cast<std::int32_t>(i);
+    auto find = [this](std::int32_t v) {
+      while (component_[v] != v) v = component_[v] = component_[component_[v]];
+      return v;
+    };
+    for (const auto& t : mesh.triangles) {
+      if (!valid(t[0]) || !valid(t[1]) || !valid(t[2])) continue;
+      for (int k = 1; k < 3; ++k) {
+        std::int32_t r0 = find(t[0]), r1 = find(t[k]);
+        if (r0 != r1) component_[std::max(r0, r1)] = std::min(r0, r1);
+      }
+    }
+    for (std::size_t i = 0; i < n; ++i) component_[i] = find(static_cast<std::int32_t>(i));
     // Hash the boundary edges into every grid cell their bounding box covers.
     edge_offset_.assign(table_size_ + 1, 0);
     auto for_edge_cells = [&](const std::array<std::int32_t, 2>& e, auto&& visit) {
@@ -319,7 +325,7 @@ void Detector::closest_edge_in_component(const Mesh& mesh, std::int32_t v, std::
           for (std::uint32_t k = edge_offset_[b]; k < edge_offset_[b + 1]; ++k) consider(edge_items_[k]);
         }
       // Edges not met yet lie in rings > ring, at least ring·h away.
-      if (best <= static_cast<double>(ring) * h_) {
+      if (best <= static_cast<double>(ring) * h_ * (1 - 1e-9)) {
         found = true;
         break;
       }

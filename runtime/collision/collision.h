@@ -96,10 +96,15 @@ class Detector {
   std::vector<double> tol_;
   // Spatial hash: boundary vertices, then (when needed) boundary edges.
   std::vector<std::int64_t> cell_i_, cell_j_;  // grid cell of each cell (vertex)
-  std::vector<std::uint32_t> bucket_offset_, bucket_items_, bucket_cursor_;
+  struct Item {  // a hashed vertex with its grid cell (hash collisions are told apart here)
+    std::int64_t i, j;
+    std::uint32_t v;
+  };
+  std::vector<std::uint32_t> bucket_offset_, bucket_cursor_;
+  std::vector<Item> bucket_items_;
   std::vector<std::uint32_t> edge_offset_, edge_items_;
   std::size_t table_size_ = 0;
-  double h_ = 1;
+  double h_ = 1, inv_h_ = 1;
   // Per-vertex results.
   std::vector<std::int32_t> inside_tri_;
   std::vector<double> best_d_;
@@ -131,11 +136,12 @@ int resolve(Detector& detector, const Mesh& mesh, std::span<double> x, std::span
             std::span<double> vx, std::span<double> vy, std::span<const double> mass,
             const Params& params = {}, const ResponseParams& response = {}, int max_iterations = 8);
 
-// The Teschner hash of grid cell (i, j) in a table of the given size.
+// The Teschner hash of grid cell (i, j) in a table of the given size (< 2^32), in 32-bit
+// unsigned arithmetic as in the paper (products wrap; a 32-bit modulo is the cheap one).
 inline std::size_t hash_cell(std::int64_t i, std::int64_t j, std::size_t table_size) {
-  const std::uint64_t hi = static_cast<std::uint64_t>(i) * 73856093u;
-  const std::uint64_t hj = static_cast<std::uint64_t>(j) * 19349663u;
-  return static_cast<std::size_t>((hi ^ hj) % table_size);
+  const std::uint32_t hi = static_cast<std::uint32_t>(i) * 73856093u;
+  const std::uint32_t hj = static_cast<std::uint32_t>(j) * 19349663u;
+  return (hi ^ hj) % static_cast<std::uint32_t>(table_size);
 }
 
 }  // namespace sds::collision

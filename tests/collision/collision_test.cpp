@@ -279,15 +279,20 @@ TEST_CASE("benchmark: detection on ~20,000 triangles", "[collision][bench]") {
   auto time = [](const Body& m, const char* what) {
     Detector det;
     det.detect(m.mesh());
-    const int reps = 20;
-    const auto t0 = std::chrono::steady_clock::now();
+    const int reps = 30;
     std::size_t contacts = 0;
-    for (int r = 0; r < reps; ++r) contacts = det.detect(m.mesh()).size();
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / reps;
+    double best = 1e300, total = 0;  // the minimum is robust to other processes on the machine
+    for (int r = 0; r < reps; ++r) {
+      const auto t0 = std::chrono::steady_clock::now();
+      contacts = det.detect(m.mesh()).size();
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      best = std::min(best, ms);
+      total += ms;
+    }
     std::printf("benchmark %s: %zu triangles, %zu cells, %zu boundary cells, table %zu, %zu tests, %zu contacts: "
-                "%.3f ms per detect\n",
+                "%.3f ms per detect (min of %d; mean %.3f)\n",
                 what, m.triangles.size(), m.x.size(), det.stats().boundary_vertices, det.stats().table_size,
-                det.stats().candidate_tests, contacts, ms);
+                det.stats().candidate_tests, contacts, best, reps, total / reps);
   };
   Body rest;
   test::add_grid(rest, 101, 101, 1.0, 0, 0, 0, 0.2, 5);

@@ -22,5 +22,5 @@ add_subdirectory(io)
 # sim/: the organism and the step (kernel -> proteins -> growth -> actions -> physics -> mesh).
 add_library(sds_sim sim/organism.cpp sim/simulation.cpp)
 target_include_directories(sds_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(sds_sim PUBLIC sds_complex sds_topology sds_diffusion sds_physics PRIVATE pthread)
+target_link_libraries(sds_sim PUBLIC sds_complex sds_topology sds_diffusion sds_physics sds_collision PRIVATE pthread)
 add_subdirectory(collision)

@@ -278,6 +278,14 @@ void Simulation::compact() {
     }
   }
   std::sort(edges_.begin(), edges_.end());
+  // An edge in exactly one triangle is on the boundary.
+  boundary_edges_.clear();
+  for (size_t i = 0; i < edges_.size();) {
+    size_t j = i;
+    while (j < edges_.size() && edges_[j] == edges_[i]) ++j;
+    if (j - i == 1) boundary_edges_.push_back(edges_[i]);
+    i = j;
+  }
   edges_.erase(std::unique(edges_.begin(), edges_.end()), edges_.end());
 }
 
@@ -341,6 +349,12 @@ bool Simulation::stage_physics() {
   params.damping = genome_.damping;
   physics::StepReport rep = physics2_.step(bodies, conn, params, genome_.dt);
   if (rep.capped) return fail("physics", "the integrator needed more than its maximum number of sub-steps");
+  // Collisions: boundary cells that entered a non-adjacent part of the
+  // organism are pushed back out (momentum-conserving, spatial hashing).
+  if (genome_.collisions && !boundary_edges_.empty()) {
+    collision::Mesh mesh{x, y, r, boundary_edges_, triangles_};
+    collision::resolve(collider_, mesh, x, y, vx, vy, m);
+  }
   for (size_t i = 0; i < n; ++i) {
     if (!std::isfinite(x[i]) || !std::isfinite(y[i]))
       return fail("physics", "a cell's position became non-finite (numerical blow-up)", live_[i]);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "abi/sds_kernel.h"
+#include "collision/collision.h"
 #include "diffusion/diffusion.h"
 #include "physics/physics.h"
 #include "sim/organism.h"
@@ -96,6 +97,8 @@ class Simulation {
   std::vector<int32_t> compact_of_;
   std::vector<std::array<int32_t, 3>> triangles_;
   std::vector<std::array<int32_t, 2>> edges_;
+  std::vector<std::array<int32_t, 2>> boundary_edges_;
+  collision::Detector collider_;
   diffusion::Diffuser diffuser_;
   physics::Physics<2> physics2_;
 

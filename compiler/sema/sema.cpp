@@ -44,6 +44,8 @@ struct Symbol {
   const ast::Use* use = nullptr;        // Instance
   int state = 0;                        // Instance: 0 pending, 1 in progress, 2 done
   Expr value;                           // Value: a module argument (constant expression)
+  model::Model* model = nullptr;        // the model `index` is into (the result, or the scratch
+                                        // model of a module checked without a user)
 };
 
 // A module parameter whose argument was wrong (or missing): already reported,
@@ -180,7 +182,24 @@ class Sema {
     check_world_and_embryo(main);
     check_unused_modules();
     check_field_cycles();
+    if (!diags_.has_errors()) check_unique_names();
     return std::move(result_);
+  }
+
+  // Outputs, --set and the runtime know things by their qualified names, so a
+  // checked model never has two of one kind with the same name.
+  void check_unique_names() {
+    auto unique = [](const auto& items, const char* what) {
+      std::set<std::string> seen;
+      for (const auto& x : items)
+        SDS_CHECK(seen.insert(x.name).second, std::string("two ") + what + " named '" + x.name + "' in the model");
+    };
+    unique(result_.params, "params");
+    unique(result_.proteins, "proteins");
+    unique(result_.tissues, "tissues");
+    unique(result_.states, "states");
+    unique(result_.fields, "fields");
+    unique(result_.genes, "genes");
   }
 
  private:
@@ -208,6 +227,23 @@ class Sema {
   // Field dependencies, for cycle detection: field -> fields it reads.
   std::map<int32_t, std::set<int32_t>> field_deps_;
   int32_t current_field_ = -1;
+
+  // Bounds on the work one genome can ask of the checker. Real genomes are far
+  // inside them; generated or hostile input gets one error instead of a stack
+  // overflow, a hang or exhausted memory.
+  static constexpr int kMaxParamDepth = 10000;          // params evaluated inside params
+  static constexpr size_t kMaxInstanceDepth = 1000;     // module instances inside instances
+  static constexpr size_t kMaxInstanceItems = 200000;   // items elaborated in all instances
+  static constexpr size_t kMaxValueNodes = 2000000;     // nodes copied substituting module arguments
+  static constexpr size_t kMaxSuggestWork = 10000000;   // names looked at for "did you mean"
+  int param_depth_ = 0;
+  size_t instance_items_ = 0, value_nodes_ = 0, suggest_work_ = 0;
+  bool instances_capped_ = false, values_capped_ = false;
+  struct Depth {  // counts a recursion level while in scope
+    int& d;
+    explicit Depth(int& x) : d(x) { ++d; }
+    ~Depth() { --d; }
+  };
   std::map<int32_t, SourceRange> field_names_;  // field -> its declared name, for messages
   std::vector<std::pair<const model::Model*, int32_t>> param_stack_;  // params being evaluated
 
@@ -267,6 +303,7 @@ class Sema {
     Symbol s;
     s.kind = k;
     s.index = index;
+    s.model = model_;
     return s;
   }
 
@@ -431,7 +468,7 @@ class Sema {
         bind_failed();
         return;
       }
-      ns = new_env(nullptr, bind + ".", f->id, res.path);
+      ns = new_env(nullptr, env->prefix + bind + ".", f->id, res.path);
       files_[res.path] = ns;
       in_progress_.push_back(res.path);
       import_sites_.push_back(site);
@@ -490,6 +527,17 @@ class Sema {
         diags_.error(use.range, "module '" + mod.name + "' instantiates itself");
         return nullptr;
       }
+    if (instantiating_.size() >= kMaxInstanceDepth || instance_items_ + mod.body.size() > kMaxInstanceItems) {
+      if (!instances_capped_)
+        diags_.error(use.range, instantiating_.size() >= kMaxInstanceDepth
+                                    ? "module instances nested too deeply (more than " +
+                                          std::to_string(kMaxInstanceDepth) + " levels of 'use' inside modules)"
+                                    : "too many module instances: the modules' uses of each other expand to more than " +
+                                          std::to_string(kMaxInstanceItems) + " declarations");
+      instances_capped_ = true;
+      return nullptr;  // like an instance that failed: already reported, uses of it stay silent
+    }
+    instance_items_ += mod.body.size();
     used_modules_.insert(&mod);
     Env* inst = new_env(msym->owner, env->prefix + use.name + ".", msym->owner->file, msym->owner->path);
     bind_arguments(env, use, mod, inst);
@@ -672,6 +720,8 @@ class Sema {
   // candidates for "did you mean".
   std::vector<std::string> visible_names(Env* env, bool with_cell_vars, const Kinds* kinds = nullptr) {
     std::vector<std::string> v;
+    if (suggest_work_ >= kMaxSuggestWork) return v;  // no more suggestions (see suggest)
+    for (Env* e = env; e; e = e->parent) suggest_work_ += e->names.size();
     for (Env* e = env; e; e = e->parent)
       for (const auto& [n, sym] : e->names)
         if (kind_in(sym.kind, kinds)) v.push_back(n);
@@ -680,7 +730,29 @@ class Sema {
     return v;
   }
 
+  static size_t node_count(const Expr& e) {
+    size_t n = 1;
+    for (const Expr& k : e.kids) n += node_count(k);
+    return n;
+  }
+
+  // A module argument is copied into every use of its parameter, and an
+  // argument built from arguments can double at every level of modules.
+  bool value_budget(const Expr& e, SourceRange r) {
+    if (values_capped_) return false;
+    value_nodes_ += node_count(e);
+    if (value_nodes_ <= kMaxValueNodes) return true;
+    diags_.error(r, "module arguments expand to more than " + std::to_string(kMaxValueNodes) +
+                        " operations once substituted (arguments built from arguments, level after level)");
+    values_capped_ = true;
+    return false;
+  }
+
   std::string suggest(const std::string& name, const std::vector<std::string>& cands) {
+    // Past the budget, no more suggestions: a flood of unknown names in a huge
+    // genome would otherwise compare every visible name for each of them.
+    if (suggest_work_ >= kMaxSuggestWork) return "";
+    suggest_work_ += cands.size();
     std::string s = closest_name(name, cands);
     if (s.empty()) {
       // Two swapped neighbouring letters (Lihgt, raet) count as one typo.
@@ -723,6 +795,7 @@ class Sema {
       auto it = ns->names.find(q.parts[i]);
       if (it == ns->names.end()) {
         std::vector<std::string> cands;
+        if (suggest_work_ < kMaxSuggestWork)  // no more suggestions past the budget (see suggest)
         for (const auto& [n, sym] : ns->names)
           if (i + 1 < q.parts.size() || kind_in(sym.kind, kinds)) cands.push_back(n);
         diags_.error(q.range, "'" + so_far + "' has no member '" + q.parts[i] + "'" + suggest(q.parts[i], cands));
@@ -758,7 +831,7 @@ class Sema {
     switch (it.kind) {
       case ast::ItemKind::Param: {
         auto f = env->names.find(it.name);
-        if (f != env->names.end() && f->second.kind == SymKind::Param) ensure_param(f->second.index);
+        if (f != env->names.end() && f->second.kind == SymKind::Param) ensure_param(f->second.model, f->second.index);
         break;
       }
       case ast::ItemKind::Protein: check_protein(env, ast::as<ast::Protein>(it)); break;
@@ -789,7 +862,16 @@ class Sema {
     return f != env->names.end() && f->second.kind == k ? f->second.index : -1;
   }
 
-  void ensure_param(int32_t idx) {
+  // Evaluates param `idx` of model `m` (once; params may refer to each other).
+  void ensure_param(model::Model* m, int32_t idx) {
+    if (!m) return;
+    model::Model* saved = model_;
+    model_ = m;
+    ensure_param_here(idx);
+    model_ = saved;
+  }
+
+  void ensure_param_here(int32_t idx) {
     auto& work = param_work_[model_];
     if (idx < 0 || static_cast<size_t>(idx) >= work.size()) return;
     ParamWork& w = work[static_cast<size_t>(idx)];
@@ -807,7 +889,16 @@ class Sema {
       w.state = 2;
       return;
     }
+    if (param_depth_ >= kMaxParamDepth) {
+      diags_.error(w.decl->name_range, "param '" + w.decl->name + "' ends a chain of more than " +
+                                           std::to_string(kMaxParamDepth) +
+                                           " params that each depend on the next; sdsc cannot evaluate chains that long");
+      out.type = Type::Error;
+      w.state = 2;
+      return;
+    }
     w.state = 1;
+    Depth depth(param_depth_);
     param_stack_.push_back({model_, idx});
     const ast::Param& p = *w.decl;
     Env* env = w.env;
@@ -1436,13 +1527,21 @@ class Sema {
     };
     out.index = s.index;
     switch (s.kind) {
-      case SymKind::Param:
-        ensure_param(s.index);
+      case SymKind::Param: {
+        ensure_param(s.model, s.index);
+        const model::Param& p = s.model->params[static_cast<size_t>(s.index)];
+        if (s.model != model_) {
+          // A module checked without a user (into the scratch model) reading a
+          // param of the organism: its value, as the index means nothing here.
+          out = make_const(p.value, p.type, r);
+          return p.type != Type::Error;
+        }
         out.op = Op::Param;
-        out.type = model_->params[static_cast<size_t>(s.index)].type;
+        out.type = p.type;
         return out.type != Type::Error;
+      }
       case SymKind::Value:
-        if (s.value.type == Type::Error) return false;
+        if (s.value.type == Type::Error || !value_budget(s.value, r)) return false;
         out = s.value;
         return true;
       case SymKind::Protein:

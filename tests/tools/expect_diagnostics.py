@@ -24,6 +24,8 @@ ENV = re.compile(r"//\s*sdsc-env:\s*([A-Za-z_][A-Za-z0-9_]*)=(\S*)\s*$")
 
 def main():
     sdsc, genome = sys.argv[1], sys.argv[2]
+    if os.sep in sdsc:  # it runs in the genome's folder
+        sdsc = os.path.abspath(sdsc)
     with open(genome, encoding="utf-8", errors="replace") as f:
         text = f.read()
     cwd = os.path.dirname(os.path.abspath(genome))

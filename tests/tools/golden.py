@@ -14,6 +14,8 @@ import difflib, os, subprocess, sys
 
 def main():
     sdsc, golden, genome, *args = sys.argv[1:]
+    if os.sep in sdsc:  # it runs in the genome's folder
+        sdsc = os.path.abspath(sdsc)
     use_stderr = bool(args) and args[0] == "--stderr"
     if use_stderr:
         args = args[1:]

@@ -46,7 +46,9 @@ void add_common(CLI::App* cmd, Common& c, bool color_option = true) {
       ->check(CLI::IsMember({"text", "json"}))
       ->type_name("text|json");
   if (color_option) cmd->add_option("--color", c.color, "Colour diagnostics")->check(CLI::IsMember({"auto", "always", "never"}));
-  cmd->add_option("--error-limit", c.error_limit, "Stop listing errors after N (0: list all)")->type_name("N");
+  cmd->add_option("--error-limit", c.error_limit, "Stop listing errors after N (0: list all)")
+      ->check(CLI::Range(0, 1000000000))  // a size_t would take -1 as 2^64-1
+      ->type_name("N");
 }
 
 std::vector<std::string> stdlib_dirs() {

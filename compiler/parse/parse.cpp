@@ -174,7 +174,15 @@ TokenCheck check_tokens(FileId f, std::vector<std::unique_ptr<antlr4::Token>>& t
         std::string shown = (c < 0x20 || c == 0x7F) ? "\\x" + std::string(1, "0123456789abcdef"[c >> 4]) +
                                                           std::string(1, "0123456789abcdef"[c & 15])
                                                     : s;
-        diags.error(token_range(f, t), "unexpected character '" + shown + "'");
+        // Inside a name (Bicoïd)? Then say what a name may hold.
+        auto touches_name = [&](size_t k, bool before) {
+          if (k >= toks.size() || toks[k]->getType() != GenomeLexer::ID) return false;
+          return before ? toks[k]->getStopIndex() + 1 == t->getStartIndex()
+                        : t->getStopIndex() + 1 == toks[k]->getStartIndex();
+        };
+        bool in_name = (i > 0 && touches_name(i - 1, true)) || touches_name(i + 1, false);
+        std::string hint = c >= 0x80 && in_name ? " (names use only the ASCII letters, digits and '_')" : "";
+        diags.error(token_range(f, t), "unexpected character '" + shown + "'" + hint);
       }
       last_bad = i;
       ok = false;

@@ -26,6 +26,13 @@ using model::Type;
 
 enum class SymKind { Param, Protein, Tissue, State, Field, Gene, Module, Namespace, Instance, Value };
 
+const char* kind_name(SymKind k);
+// "a protein", "an imported namespace".
+std::string a_kind(SymKind k) {
+  std::string n = kind_name(k);
+  return (std::string("aeiou").find(n[0]) != std::string::npos ? "an " : "a ") + n;
+}
+
 const char* kind_name(SymKind k) {
   static const char* n[] = {"param", "protein", "tissue", "state", "field", "gene", "module",
                             "imported namespace", "module instance", "module parameter"};
@@ -44,6 +51,7 @@ struct Symbol {
   const ast::Use* use = nullptr;        // Instance
   int state = 0;                        // Instance: 0 pending, 1 in progress, 2 done
   Expr value;                           // Value: a module argument (constant expression)
+  bool module_param = false;            // bound by a module's parameter list
   model::Model* model = nullptr;        // the model `index` is into (the result, or the scratch
                                         // model of a module checked without a user)
 };
@@ -289,9 +297,14 @@ class Sema {
     }
     auto it = env->names.find(name);
     if (it != env->names.end()) {
+      if (it->second.module_param) {
+        size_t d = diags_.error(where, "duplicate definition of '" + name + "': the module has a parameter '" + name + "'");
+        diags_.note(d, it->second.def, "parameter declared here");
+        return false;
+      }
       size_t d = diags_.error(where, "duplicate definition of '" + name + "'");
-      diags_.note(d, it->second.def, "'" + name + "' was first defined here (as a " +
-                                         kind_name(it->second.kind) + ")");
+      diags_.note(d, it->second.def, "'" + name + "' was first defined here (as " +
+                                         a_kind(it->second.kind) + ")");
       return false;
     }
     sym.def = where;
@@ -506,7 +519,7 @@ class Sema {
     const Symbol* m = lookup_path(env, q, "module", nullptr, &want);
     if (!m) return nullptr;
     if (m->kind != SymKind::Module) {
-      size_t d = diags_.error(q.range, "'" + q.str() + "' is a " + kind_name(m->kind) + ", not a module");
+      size_t d = diags_.error(q.range, "'" + q.str() + "' is " + a_kind(m->kind) + ", not a module");
       diags_.note(d, m->def, "'" + q.str() + "' is defined here");
       return nullptr;
     }
@@ -562,6 +575,8 @@ class Sema {
         diags_.error(p.type_range, "unknown parameter kind '" + p.type + "'; a module parameter is a protein, tissue, number or bool" +
                                        (s.empty() ? "" : "; did you mean '" + s + "'?"));
       }
+      if (cell_vars().count(p.name))
+        diags_.error(p.name_range, "'" + p.name + "' is a built-in cell variable and cannot be a module parameter");
       auto [it, fresh] = seen.emplace(p.name, p.name_range);
       if (!fresh) {
         size_t d = diags_.error(p.name_range, "duplicate module parameter '" + p.name + "'");
@@ -623,6 +638,7 @@ class Sema {
         if (kind == "protein" || kind == "tissue") s.kind = SymKind::Value;
       }
       s.def = p.name_range;
+      s.module_param = true;
       inst->names[p.name] = s;
     }
   }
@@ -641,7 +657,7 @@ class Sema {
         return s;
       }
       if (e.kind != ast::ExprKind::Name || (found && !poisoned(found))) {
-        std::string got = found ? std::string("a ") + kind_name(found->kind) : "an expression";
+        std::string got = found ? a_kind(found->kind) : "an expression";
         size_t d = diags_.error(e.range, "module argument of the wrong kind: parameter '" + p.name + "' of '" +
                                              mod.name + "' takes a " + kind + ", but this is " + got);
         diags_.note(d, p.name_range, "parameter declared here");
@@ -693,6 +709,7 @@ class Sema {
           param_work_[&scratch_].push_back({nullptr, env, 2});
         }
         s.def = p.name_range;
+        s.module_param = true;
         inst->names[p.name] = s;
       }
       instantiating_.push_back(mod);
@@ -753,10 +770,19 @@ class Sema {
     // genome would otherwise compare every visible name for each of them.
     if (suggest_work_ >= kMaxSuggestWork) return "";
     suggest_work_ += cands.size();
-    std::string s = closest_name(name, cands);
+    // Only names of about the same length can be close enough (what
+    // closest_name accepts), and a very long name gets no suggestion: edit
+    // distance is quadratic (a 10^6-character name once took minutes).
+    if (name.size() > 64) return "";
+    size_t allowed = std::max<size_t>(1, name.size() / 3);
+    std::vector<std::string> near;
+    for (const std::string& c : cands)
+      if (c.size() + allowed >= name.size() && c.size() <= name.size() + allowed) near.push_back(c);
+    const std::vector<std::string>& cands_near = near;
+    std::string s = closest_name(name, cands_near);
     if (s.empty()) {
       // Two swapped neighbouring letters (Lihgt, raet) count as one typo.
-      for (const std::string& c : cands) {
+      for (const std::string& c : cands_near) {
         if (c.size() != name.size() || c == name || name.size() < 3) continue;
         size_t i = 0;
         while (i < c.size() && c[i] == name[i]) ++i;
@@ -808,7 +834,7 @@ class Sema {
     if (consumed) {
       *consumed = i;
     } else if (i < q.parts.size()) {
-      diags_.error(q.range, "'" + so_far + "' is a " + kind_name(s->kind) + " and has no member '" + q.parts[i] + "'");
+      diags_.error(q.range, "'" + so_far + "' is " + a_kind(s->kind) + " and has no member '" + q.parts[i] + "'");
       return nullptr;
     }
     return s;
@@ -821,7 +847,7 @@ class Sema {
     if (!s || poisoned(s)) return nullptr;
     for (SymKind k : kinds)
       if (s->kind == k) return s;
-    size_t d = diags_.error(q.range, "'" + q.str() + "' is a " + kind_name(s->kind) + ", not a " + what);
+    size_t d = diags_.error(q.range, "'" + q.str() + "' is " + a_kind(s->kind) + ", not a " + what);
     if (s->def.valid()) diags_.note(d, s->def, "'" + q.str() + "' is defined here");
     return nullptr;
   }
@@ -1093,7 +1119,7 @@ class Sema {
       kind = s->kind == SymKind::State ? model::SetTarget::State : model::SetTarget::Protein;
       return true;
     }
-    size_t d = diags_.error(q.range, "cannot set '" + q.str() + "': it is a " + kind_name(s->kind) +
+    size_t d = diags_.error(q.range, "cannot set '" + q.str() + "': it is " + a_kind(s->kind) +
                                          "; only states and proteins can be set");
     if (s->def.valid()) diags_.note(d, s->def, "'" + q.str() + "' is defined here");
     return false;
@@ -1498,7 +1524,7 @@ class Sema {
         if (part == "x" || part == "y" || part == "z")
           diags_.error(q.range, "'." + part + "' needs a vec, but '" + base + "' is a " + model::to_string(out.type));
         else
-          diags_.error(q.range, "'" + base + "' is a " + (s && i == used ? kind_name(s->kind) : model::to_string(out.type)) +
+          diags_.error(q.range, "'" + base + "' is " + (s && i == used ? a_kind(s->kind) : std::string("a ") + model::to_string(out.type)) +
                                     " and has no member '" + part + "'");
         return error_expr(e.range);
       }
@@ -1569,7 +1595,7 @@ class Sema {
         diags_.error(r, "'" + shown + "' is a tissue; test a cell's tissue with 'is " + shown + "'");
         return false;
       default:
-        diags_.error(r, "'" + shown + "' is a " + kind_name(s.kind) + ", not a value");
+        diags_.error(r, "'" + shown + "' is " + a_kind(s.kind) + ", not a value");
         return false;
     }
   }

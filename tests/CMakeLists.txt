@@ -78,6 +78,23 @@ add_test(NAME arch/layering-detects COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURR
          -P ${CMAKE_CURRENT_SOURCE_DIR}/arch/check_layering.cmake)
 set_tests_properties(arch/layering-detects PROPERTIES LABELS arch WILL_FAIL TRUE)
 
+# --- kernel tests: lowering semantics, interpreter vs JIT equivalence ---
+file(GLOB SDS_KERNEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kernel/*.cpp)
+add_executable(sds_kernel_tests ${SDS_KERNEL_SOURCES})
+target_link_libraries(sds_kernel_tests PRIVATE sds_driver Catch2::Catch2)
+target_compile_definitions(sds_kernel_tests PRIVATE SDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+catch_discover_tests(sds_kernel_tests PROPERTIES LABELS kernel)
+
+# --- golden kernel IR tests: every X.genome under golden/ir with an X.ir beside it ---
+file(GLOB_RECURSE SDS_GOLDEN_IR CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/golden/ir/*.ir)
+foreach(golden ${SDS_GOLDEN_IR})
+  string(REGEX REPLACE "\\.ir$" ".genome" genome ${golden})
+  file(RELATIVE_PATH name ${CMAKE_CURRENT_SOURCE_DIR}/golden ${golden})
+  add_test(NAME golden/${name} COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/tools/golden.py
+           ${SDSC} ${golden} ${genome} emit --ir)
+  set_tests_properties(golden/${name} PROPERTIES LABELS golden)
+endforeach()
+
 # --- runtime tests: the complex, 2D topology, property tests (validate() after every op) ---
 file(GLOB SDS_RUNTIME_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/runtime/*.cpp)
 add_executable(sds_runtime_tests ${SDS_RUNTIME_TEST_SOURCES})

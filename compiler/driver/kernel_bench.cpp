@@ -14,9 +14,9 @@ namespace sds {
 namespace {
 using Clock = std::chrono::steady_clock;
 
-// Seconds per full pass over the cells: the best of repeated passes, after
-// one warm-up pass, repeating until min_seconds have elapsed.
-double time_passes(const std::function<void()>& pass, double min_seconds) {
+}  // namespace
+
+double best_pass_seconds(const std::function<void()>& pass, double min_seconds) {
   pass();
   double best = 1e300, total = 0;
   int reps = 0;
@@ -30,7 +30,6 @@ double time_passes(const std::function<void()>& pass, double min_seconds) {
   }
   return best;
 }
-}  // namespace
 
 double max_relative_difference(const std::vector<double>& a, const std::vector<double>& b) {
   if (a.size() != b.size()) return INFINITY;
@@ -56,7 +55,7 @@ KernelBenchResult bench_kernel(const ir::Kernel& k, const std::vector<double>& p
 
   OutputTable ref(k, cells);
   SdsOutputs ref_out = ref.view();
-  double s = time_passes([&] { interpret(k, in, g, ref_out, 0, cells); }, min_seconds);
+  double s = best_pass_seconds([&] { interpret(k, in, g, ref_out, 0, cells); }, min_seconds);
   r.engines.push_back({"interpreter", 0, cells / s, 1e9 * s / cells});
 
   for (int level : {0, 2}) {
@@ -71,7 +70,7 @@ KernelBenchResult bench_kernel(const ir::Kernel& k, const std::vector<double>& p
     }
     OutputTable out(k, cells);
     SdsOutputs o = out.view();
-    double js = time_passes([&] { ck->fn(&in, &g, &o, 0, cells); }, min_seconds);
+    double js = best_pass_seconds([&] { ck->fn(&in, &g, &o, 0, cells); }, min_seconds);
     r.engines.push_back({level == 0 ? "jit-O0" : "jit-O2", compile_ms, cells / js, 1e9 * js / cells});
     for (int64_t i = 0; i < cells; ++i)
       r.max_rel_diff = std::max(r.max_rel_diff, max_relative_difference(ref.values(i), out.values(i)));

@@ -2,6 +2,7 @@
 // interpreter and the JIT at -O0 and -O2, and checks that they agree.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,10 @@ struct KernelBenchResult {
 // Runs each engine over all cells repeatedly for at least `min_seconds`.
 KernelBenchResult bench_kernel(const ir::Kernel& k, const std::vector<double>& params, int64_t cells,
                                double min_seconds = 0.5);
+
+// Seconds of the fastest of repeated calls of `pass` (after one warm-up call),
+// repeating for at least `min_seconds` and at least 3 times.
+double best_pass_seconds(const std::function<void()>& pass, double min_seconds);
 
 // Largest relative difference between two output vectors (|a-b| / max(1, |a|)).
 double max_relative_difference(const std::vector<double>& a, const std::vector<double>& b);

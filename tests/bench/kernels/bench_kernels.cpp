@@ -26,22 +26,6 @@ namespace {
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-// Best time of one pass over all cells, repeating for at least `budget` s.
-double best_pass(const std::function<void()>& pass, double budget) {
-  pass();
-  double best = 1e300, total = 0;
-  int reps = 0;
-  while (total < budget || reps < 3) {
-    auto t = Clock::now();
-    pass();
-    double s = seconds_since(t);
-    best = std::min(best, s);
-    total += s;
-    ++reps;
-  }
-  return best;
-}
-
 struct Genome {
   std::string name, path;
   SdsKernelFn hand;
@@ -113,10 +97,10 @@ int main(int argc, char** argv) {
       SdsGlobals gl{t.params.data(), 1.5, 0.01, 7, 42};
       OutputTable o_int(c.kernel, n), o0(c.kernel, n), o2(c.kernel, n), oh(c.kernel, n);
       SdsOutputs vi = o_int.view(), v0 = o0.view(), v2 = o2.view(), vh = oh.view();
-      double ti = best_pass([&] { interpret(c.kernel, in, gl, vi, 0, n); }, budget);
-      double t0 = best_pass([&] { k0->fn(&in, &gl, &v0, 0, n); }, budget);
-      double t2 = best_pass([&] { k2->fn(&in, &gl, &v2, 0, n); }, budget);
-      double th = best_pass([&] { g.hand(&in, &gl, &vh, 0, n); }, budget);
+      double ti = best_pass_seconds([&] { interpret(c.kernel, in, gl, vi, 0, n); }, budget);
+      double t0 = best_pass_seconds([&] { k0->fn(&in, &gl, &v0, 0, n); }, budget);
+      double t2 = best_pass_seconds([&] { k2->fn(&in, &gl, &v2, 0, n); }, budget);
+      double th = best_pass_seconds([&] { g.hand(&in, &gl, &vh, 0, n); }, budget);
       double diff_hand = 0, diff_jit = 0;
       for (int64_t i = 0; i < n; ++i) {
         diff_hand = std::max(diff_hand, max_relative_difference(o_int.values(i), oh.values(i)));

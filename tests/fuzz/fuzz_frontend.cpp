@@ -13,10 +13,12 @@
 #include <functional>
 #include <mutex>
 #include <new>
+#include <optional>
 #include <string>
 
 #include "ast/ast.h"
 #include "driver/driver.h"
+#include "model/model.h"
 #include "support/diagnostics.h"
 #include "support/stack.h"
 
@@ -31,6 +33,140 @@ namespace sds::fuzz {
 
 namespace {
 
+// --- oracles beyond "no crash": what a checked model and a diagnostic promise ---
+
+struct ModelCheck {
+  const model::Model& m;
+  std::string problem;
+
+  void fail(const std::string& what) {
+    if (problem.empty()) problem = what;
+  }
+  void index(int32_t i, size_t n, const char* what) {
+    if (i < 0 || static_cast<size_t>(i) >= n)
+      fail(std::string("checked model: ") + what + " index " + std::to_string(i) + " out of range (" +
+           std::to_string(n) + ")");
+  }
+  void expr(const model::Expr& e, const char* where) {
+    using model::Op;
+    using model::Type;
+    if (e.type == Type::Error) return fail(std::string("checked model: an error-typed expression in ") + where);
+    if (e.type == Type::Vec && m.world.dimensions == 2 && e.op == Op::Vec && e.kids.size() == 3)
+      fail(std::string("checked model: a 3-component vector in a 2D genome, in ") + where);
+    size_t want = SIZE_MAX;
+    switch (e.op) {
+      case Op::Param: index(e.index, m.params.size(), "param"); want = 0; break;
+      case Op::Protein: index(e.index, m.proteins.size(), "protein"); want = 0; break;
+      case Op::State: index(e.index, m.states.size(), "state"); want = 0; break;
+      case Op::Field: index(e.index, m.fields.size(), "field"); want = 0; break;
+      case Op::GeneActivity:
+      case Op::GeneOn: index(e.index, m.genes.size(), "gene"); want = 0; break;
+      case Op::IsTissue: index(e.index, m.tissues.size(), "tissue"); want = 0; break;
+      case Op::Const: case Op::Cell: want = 0; break;
+      case Op::Vec:
+        if (e.kids.size() != 2 && e.kids.size() != 3) fail("checked model: a vector with " + std::to_string(e.kids.size()) + " components");
+        break;
+      case Op::Component:
+        want = 1;
+        if (e.component < 0 || e.component > 2) fail("checked model: component " + std::to_string(e.component));
+        if (!e.kids.empty() && e.kids[0].type != Type::Vec) fail("checked model: a component of a non-vector");
+        break;
+      case Op::Neg: case Op::Not: want = 1; break;
+      case Op::In: want = 3; break;
+      case Op::Call:
+        switch (e.fn) {
+          case model::Builtin::Grad: case model::Builtin::Mean: case model::Builtin::MaxNeighbour:
+          case model::Builtin::MinNeighbour:
+            index(e.index, m.proteins.size(), "neighbour builtin's protein");
+            break;
+          case model::Builtin::Random:
+            if (e.call_site < 0 || e.call_site >= m.random_sites) fail("checked model: random() call site out of range");
+            break;
+          default: break;
+        }
+        break;
+      default: want = 2; break;  // the binary operators
+    }
+    if (want != SIZE_MAX && e.kids.size() != want)
+      fail(std::string("checked model: operator ") + model::to_string(e.op) + " with " + std::to_string(e.kids.size()) +
+           " operands in " + where);
+    for (const model::Expr& k : e.kids) expr(k, where);
+  }
+  // A constant expression must evaluate (lowering and the runtime's set-up do).
+  void constant(const model::Expr& e, const char* where) {
+    expr(e, where);
+    if (problem.empty()) (void)model::eval_const(e, model::default_params(m));  // throws InternalError if not
+  }
+
+  void run() {
+    for (const auto& p : m.params) {
+      if (p.type == model::Type::Error || p.type == model::Type::Vec) fail("checked model: param '" + p.name + "' has no usable type");
+      if (p.has_range && !(p.lo <= p.value && p.value <= p.hi)) fail("checked model: param '" + p.name + "' outside its range");
+    }
+    for (const auto& p : m.proteins) {
+      constant(p.diffusion, "a protein's diffusion");
+      constant(p.decay, "a protein's decay");
+    }
+    for (const auto& s : m.states) constant(s.init, "a state's initial value");
+    for (const auto& f : m.fields) expr(f.value, "a field");
+    for (const auto& g : m.genes) {
+      if (g.activation != model::Activation::Always) expr(g.condition, "a gene's activation");
+      for (const auto& a : g.actions) {
+        using K = model::ActionKind;
+        if (a.kind == K::Produce || a.kind == K::Consume) index(a.target, m.proteins.size(), "produced protein");
+        if (a.kind == K::Become) index(a.target, m.tissues.size(), "tissue to become");
+        if (a.kind == K::Set)
+          index(a.target, a.set_target == model::SetTarget::State ? m.states.size() : m.proteins.size(), "set target");
+        if (a.kind == K::Produce || a.kind == K::Consume || a.kind == K::Grow || a.kind == K::Set) expr(a.value, "an action's value");
+        if (a.dir != model::DirKind::None) expr(a.direction, "a direction");
+        if (a.kind == K::Move) expr(a.speed, "a speed");
+      }
+    }
+    if (m.runnable) {
+      if (m.world.dimensions != 2 && m.world.dimensions != 3) fail("checked model: world.dimensions is not 2 or 3");
+      if (!(m.world.dt > 0)) fail("checked model: world.dt is not > 0");
+      if (m.shape.cells < 1) fail("checked model: the embryo has no cells");
+      if (m.tissues.empty() && !m.embryo.empty()) {
+        for (const auto& r : m.embryo)
+          if (r.kind == model::EmbryoRuleKind::Tissue) fail("checked model: an embryo tissue rule with no tissues");
+      }
+      for (const auto& r : m.embryo) {
+        if (r.kind == model::EmbryoRuleKind::Tissue) index(r.target, m.tissues.size(), "embryo tissue");
+        if (r.kind == model::EmbryoRuleKind::SetState) index(r.target, m.states.size(), "embryo state");
+        if (r.kind == model::EmbryoRuleKind::SetProtein) index(r.target, m.proteins.size(), "embryo protein");
+        if (r.kind != model::EmbryoRuleKind::Tissue) expr(r.value, "an embryo value");
+        expr(r.where, "an embryo 'where'");
+      }
+    }
+  }
+};
+
+// Every position a diagnostic points at is inside its file.
+std::string check_positions(const Diagnostics& diags) {
+  auto ok = [&](const SourceRange& r) -> std::string {
+    if (r.file == kNoFile) return r.begin.line == 0 ? "" : "a position without a file";
+    if (static_cast<size_t>(r.file) >= diags.sources().size()) return "a diagnostic in an unknown file";
+    if (r.begin.line == 0) return "";
+    const SourceFile& f = diags.sources().file(r.file);
+    if (r.begin.line < 1 || static_cast<size_t>(r.begin.line) > f.line_starts.size())
+      return "line " + std::to_string(r.begin.line) + " of a file with " + std::to_string(f.line_starts.size());
+    size_t len = utf8_length(f.line(r.begin.line));
+    if (r.begin.col < 1 || static_cast<size_t>(r.begin.col) > len + 1)
+      return "column " + std::to_string(r.begin.col) + " of a line of " + std::to_string(len) + " characters";
+    if (r.end.line < r.begin.line || (r.end.line == r.begin.line && r.end.col < r.begin.col))
+      return "a range that ends before it begins";
+    return "";
+  };
+  for (const Diagnostic& d : diags.sorted()) {
+    std::string bad = ok(d.range);
+    for (const DiagNote& n : d.notes)
+      if (bad.empty()) bad = ok(n.range);
+    if (!bad.empty()) return "diagnostic '" + d.message + "' points at " + bad;
+    if (d.message.empty()) return "a diagnostic with no message";
+  }
+  return "";
+}
+
 std::string check_one(const std::string& text) {
   DriverOptions opt;
   opt.paths.stdlib_dirs = {SDS_FUZZ_STDLIB};
@@ -44,10 +180,17 @@ std::string check_one(const std::string& text) {
     std::string ast = ast::print(*f, d.sources());
     if (ast.empty()) return "the AST of a parsed file printed as nothing";
   }
-  bool ok = d.check_ast(f, path).has_value();
+  std::optional<model::Model> m = d.check_ast(f, path);
+  bool ok = m.has_value();
   bool errors = d.diagnostics().has_errors();
   if (ok == errors) return ok ? "check succeeded with errors reported" : "check failed without reporting an error";
   if (!f && !errors) return "parse failed without reporting an error";
+  if (m) {
+    ModelCheck mc{*m, ""};
+    mc.run();
+    if (!mc.problem.empty()) return mc.problem;
+  }
+  if (std::string bad = check_positions(d.diagnostics()); !bad.empty()) return bad;
   RenderOptions ro;
   ro.error_limit = 50;
   std::string text_out = d.diagnostics().render_text(ro);

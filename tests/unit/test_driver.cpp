@@ -181,8 +181,9 @@ TEST_CASE("driver: a diamond import (two paths to one file) is not a cycle and l
   INFO(d.diagnostics().render_text());
   REQUIRE(m);
   CHECK(d.sources().size() == 4);  // base.genome read once
-  CHECK(std::count_if(m->proteins.begin(), m->proteins.end(),
-                      [](const model::Protein& p) { return p.name == "base.P"; }) == 1);
+  // One protein, named by the first import path that reached it (left.base.P).
+  REQUIRE(m->proteins.size() == 1);
+  CHECK(m->proteins[0].name == "left.base.P");
 }
 
 TEST_CASE("driver: errors inside an imported file are reported in that file", "[driver]") {

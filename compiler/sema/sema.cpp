@@ -905,12 +905,12 @@ class Sema {
     model::Param& out = model_->params[static_cast<size_t>(idx)];
     if (w.state == 1) {
       auto at = std::find(param_stack_.begin(), param_stack_.end(), std::pair<const model::Model*, int32_t>(model_, idx));
-      std::string chain;
-      for (auto k = at; k != param_stack_.end(); ++k) chain += model_->params[static_cast<size_t>(k->second)].name + " -> ";
+      std::vector<std::string> names;
+      for (auto k = at; k != param_stack_.end(); ++k) names.push_back(model_->params[static_cast<size_t>(k->second)].name);
       if (at == param_stack_.end() || at + 1 == param_stack_.end())
         diags_.error(w.decl->name_range, "param '" + w.decl->name + "' depends on itself");
       else
-        diags_.error(w.decl->name_range, "params depend on each other in a cycle: " + chain + out.name);
+        diags_.error(w.decl->name_range, "params depend on each other in a cycle: " + cycle_text(names, "params"));
       out.type = Type::Error;
       w.state = 2;
       return;
@@ -1339,6 +1339,22 @@ class Sema {
     return s;
   }
 
+  // "a -> b -> c -> a"; a long cycle shows its ends and its length.
+  static std::string cycle_text(const std::vector<std::string>& names, const char* what) {
+    std::string s;
+    size_t n = names.size();
+    for (size_t k = 0; k < n; ++k) {
+      if (n > 12 && k == 6) {
+        s += "... -> ";
+        k = n - 4;
+      }
+      s += names[k] + " -> ";
+    }
+    s += names.front();
+    if (n > 12) s += " (" + std::to_string(n) + " " + what + ")";
+    return s;
+  }
+
   // Every cycle among fields, each reported once at the name of the field
   // where it was entered, naming the chain.
   void check_field_cycles() {
@@ -1361,9 +1377,9 @@ class Sema {
           if (at + 1 == stack.size()) {
             diags_.error(r, "field '" + name(g) + "' depends on itself");
           } else {
-            std::string chain;
-            for (size_t k = at; k < stack.size(); ++k) chain += name(stack[k]) + " -> ";
-            diags_.error(r, "fields depend on each other in a cycle: " + chain + name(g));
+            std::vector<std::string> names;
+            for (size_t k = at; k < stack.size(); ++k) names.push_back(name(stack[k]));
+            diags_.error(r, "fields depend on each other in a cycle: " + cycle_text(names, "fields"));
           }
         } else if (color[g] == 0) {
           visit(g);
@@ -1389,7 +1405,12 @@ class Sema {
 
   Expr check(const ast::Expr& e, Env* env, Ctx ctx, Type hint) {
     switch (e.kind) {
-      case ast::ExprKind::Number: return make_const(e.number, Type::Number, e.range);
+      case ast::ExprKind::Number:
+        if (!std::isfinite(e.number)) {
+          diags_.error(e.range, "number too large (the largest is about 1.8e308)");
+          return error_expr(e.range);
+        }
+        return make_const(e.number, Type::Number, e.range);
       case ast::ExprKind::Bool: return make_const(e.boolean ? 1 : 0, Type::Bool, e.range);
       case ast::ExprKind::String:
         diags_.error(e.range, "a string is only allowed in 'import' and 'mesh(...)'");

@@ -10,6 +10,7 @@
 #   build-fuzz/tests/fuzz/fuzz_frontend -minimize_crash=1 -runs=10000 FILE
 # and save it under tests/fuzz/regressions/ once fixed.
 # Environment: SDS_FUZZ_BUILD_JOBS (default 2), SDS_FUZZ_MAX_LEN (default 4096),
+# SDS_FUZZ_TIMEOUT (seconds per input, default 30),
 # SDS_FUZZ_FORK=1 to keep going after a finding (libFuzzer -fork=1 -ignore_*).
 # Not part of the test suite.
 set -euo pipefail
@@ -34,7 +35,9 @@ done < <(find tests examples stdlib -name '*.genome' -not -path 'tests/fuzz/corp
 cp tests/fuzz/seeds/* tests/fuzz/regressions/* "$seed"/ 2>/dev/null || true
 echo "fuzz.sh: $(ls "$seed" | wc -l) seed inputs, corpus $(ls "$corpus" | wc -l) inputs, ${seconds}s"
 
-flags=(-dict=tests/fuzz/genome.dict -max_len="${SDS_FUZZ_MAX_LEN:-4096}" -timeout=10 -rss_limit_mb=2560
+# -timeout: the slowest legitimate inputs (the regressions that hit the sema
+# limits) take ~2 s under ASan, several times that on a loaded machine.
+flags=(-dict=tests/fuzz/genome.dict -max_len="${SDS_FUZZ_MAX_LEN:-4096}" -timeout="${SDS_FUZZ_TIMEOUT:-30}" -rss_limit_mb=2560
        -max_total_time="$seconds" -print_final_stats=1 -artifact_prefix="$findings/")
 if [[ "${SDS_FUZZ_FORK:-0}" == 1 ]]; then
   flags+=(-fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1)

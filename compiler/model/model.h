@@ -81,7 +81,7 @@ struct State {
 
 struct Field {
   std::string name;
-  Expr value;  // of position, time, params and earlier fields (topologically sorted)
+  Expr value;  // of position, time, params and other fields (sema rejects cycles)
   SourceRange range;
 };
 

@@ -1,4 +1,5 @@
 // Text form of the AST: one node a line, indented by depth, each with its range.
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -66,8 +67,13 @@ class Printer {
  public:
   explicit Printer(std::ostringstream& os) : os_(os) {}
 
+  // Indentation stops growing at kMaxIndent levels (deeper lines say their
+  // depth): a legal 20,000-deep expression printed 885 MB of spaces.
+  static constexpr int kMaxIndent = 64;
   void line(int depth, const std::string& text, const SourceRange& r) {
-    os_ << std::string(static_cast<size_t>(depth) * 2, ' ') << text;
+    os_ << std::string(static_cast<size_t>(std::min(depth, kMaxIndent)) * 2, ' ');
+    if (depth > kMaxIndent) os_ << "[depth " << depth << "] ";
+    os_ << text;
     if (r.begin.line > 0)
       os_ << " @" << r.begin.line << ':' << r.begin.col << '-' << r.end.line << ':' << r.end.col;
     os_ << '\n';

@@ -215,6 +215,11 @@ with open("deep_ok.genome", "w") as f:
     f.write("gene g { when " + "not " * 19000 + "true; }\n")
 EOF
 check_genome "deep but within the limits" 0 30 deep_ok.genome
+# The AST dump indents by depth: it must not grow with the square of it.
+if run "deep but within the limits (emit --ast)" 0 30 emit deep_ok.genome --ast; then
+  size=$(wc -c <out.txt)
+  ((size < 20000000)) || fail "deep but within the limits (emit --ast): $size bytes of output for a $(wc -c <deep_ok.genome)-byte file"
+fi
 
 # --- big files: 10 MB of garbage and a 10 MB genome, each well under 60 s ------
 pyrandom 42 $((10 * 1024 * 1024)) garbage10m.genome
@@ -263,7 +268,7 @@ python3 - <<'EOF'
 def w(name, text):
     with open(name, "w") as f:
         f.write(text)
-n = 200000
+n = 100000
 w("param_chain.genome", "".join(f"param a{i} = a{i + 1} + 1;\n" for i in range(n)) + f"param a{n} = 1;\n")
 w("field_chain.genome", "".join(f"field f{i} = f{i + 1} + 1;\n" for i in range(n)) + f"field f{n} = 1;\n")
 w("field_cycle.genome", "".join(f"field f{i} = f{(i + 1) % n} + 1;\n" for i in range(n)))
@@ -284,13 +289,23 @@ w("argument_doubling.genome", "param r = 0.5;\nmodule m0(v = 0) { protein P { di
 w("self_use.genome", "module m() { use m() as again; }\nuse m() as top;\n")
 w("mutual_use.genome", "module a() { use b() as x; }\nmodule b() { use a() as y; }\nuse a() as top;\n")
 EOF
-check_text_only "a chain of 200,000 params" "0|1" 60 param_chain.genome
-check_text_only "a chain of 200,000 fields" 0 60 field_chain.genome
-check_text_only "a cycle of 200,000 fields" 1 60 field_cycle.genome "cycle"
-check_text_only "a chain of 20,000 modules" "0|1" 60 module_chain.genome
-check_genome "modules that double at every level (40 levels)" 1 60 module_doubling.genome "error:"
-check_genome "a library of modules that double (40 levels)" 1 60 module_doubling_lib.genome "error:"
-check_genome "a module argument that doubles (60 levels)" 1 60 argument_doubling.genome "error:"
+check_text_only "a chain of 100,000 params" 1 60 param_chain.genome "params that each depend on the next"
+check_text_only "a chain of 100,000 fields" 0 60 field_chain.genome
+check_text_only "a cycle of 100,000 fields" 1 60 field_cycle.genome "cycle"
+check_text_only "a chain of 20,000 modules" 1 60 module_chain.genome "nested too deeply"
+check_genome "modules that double at every level (40 levels)" 1 60 module_doubling.genome "too many module instances"
+check_genome "a library of modules that double (40 levels)" 1 60 module_doubling_lib.genome "too many module instances"
+check_genome "a module argument that doubles (60 levels)" 1 60 argument_doubling.genome "module arguments expand"
+python3 - <<'PY'
+# Deep but within the limits: must check cleanly.
+n, m = 9000, 900
+open("param_chain_ok.genome", "w").write("".join(f"param a{i} = a{i + 1} + 1;\n" for i in range(n)) + f"param a{n} = 1;\n")
+open("module_chain_ok.genome", "w").write(
+    "".join(f"module m{i}(k = 1) {{ use m{i + 1}(k = k + 1) as u; gene g {{ when k > 0; }} }}\n" for i in range(m))
+    + f"module m{m}(k = 1) {{ protein P {{ diffusion = 0; decay = 0; }} }}\nuse m0() as top;\n")
+PY
+check_genome "a chain of 9,000 params" 0 60 param_chain_ok.genome
+check_genome "a chain of 900 modules" 0 60 module_chain_ok.genome
 check_genome "a module that uses itself" 1 30 self_use.genome "error:"
 check_genome "modules that use each other" 1 30 mutual_use.genome "error:"
 

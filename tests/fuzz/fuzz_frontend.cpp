@@ -51,7 +51,8 @@ struct ModelCheck {
     using model::Op;
     using model::Type;
     if (e.type == Type::Error) return fail(std::string("checked model: an error-typed expression in ") + where);
-    if (e.type == Type::Vec && m.world.dimensions == 2 && e.op == Op::Vec && e.kids.size() == 3)
+    // (A library is checked for both dimensions: only a runnable genome has one.)
+    if (m.runnable && m.world.dimensions == 2 && e.op == Op::Vec && e.kids.size() == 3)
       fail(std::string("checked model: a 3-component vector in a 2D genome, in ") + where);
     size_t want = SIZE_MAX;
     switch (e.op) {

@@ -241,7 +241,7 @@ class Sema {
   // overflow, a hang or exhausted memory.
   static constexpr int kMaxParamDepth = 10000;          // params evaluated inside params
   static constexpr size_t kMaxInstanceDepth = 1000;     // module instances inside instances
-  static constexpr size_t kMaxInstanceItems = 200000;   // items elaborated in all instances
+  static constexpr size_t kMaxInstanceItems = 300000;   // instance_cost() over all instances (or more, see instance_budget)
   static constexpr size_t kMaxValueNodes = 2000000;     // nodes copied substituting module arguments
   static constexpr size_t kMaxSuggestWork = 10000000;   // names looked at for "did you mean"
   int param_depth_ = 0;
@@ -540,17 +540,18 @@ class Sema {
         diags_.error(use.range, "module '" + mod.name + "' instantiates itself");
         return nullptr;
       }
-    if (instantiating_.size() >= kMaxInstanceDepth || instance_items_ + mod.body.size() > kMaxInstanceItems) {
+    size_t cost = instance_cost(mod), budget = instance_budget();
+    if (instantiating_.size() >= kMaxInstanceDepth || instance_items_ + cost > budget) {
       if (!instances_capped_)
         diags_.error(use.range, instantiating_.size() >= kMaxInstanceDepth
                                     ? "module instances nested too deeply (more than " +
                                           std::to_string(kMaxInstanceDepth) + " levels of 'use' inside modules)"
                                     : "too many module instances: the modules' uses of each other expand to more than " +
-                                          std::to_string(kMaxInstanceItems) + " declarations");
+                                          std::to_string(budget) + " declarations (counting long ones as several)");
       instances_capped_ = true;
       return nullptr;  // like an instance that failed: already reported, uses of it stay silent
     }
-    instance_items_ += mod.body.size();
+    instance_items_ += cost;
     used_modules_.insert(&mod);
     Env* inst = new_env(msym->owner, env->prefix + use.name + ".", msym->owner->file, msym->owner->path);
     bind_arguments(env, use, mod, inst);
@@ -558,6 +559,30 @@ class Sema {
     elaborate(inst, mod.body, Where::ModuleBody);
     instantiating_.pop_back();
     return inst;
+  }
+
+  // Roughly what elaborating one instance of `mod` costs: one per item, plus
+  // one per 16 bytes of its text (about the same time: a long expression is
+  // checked again in every instance, so counting items alone is not enough).
+  size_t instance_cost(const ast::Module& mod) const {
+    size_t cost = std::max<size_t>(1, mod.body.size());
+    const SourceRange& r = mod.range;
+    if (!r.valid() || static_cast<size_t>(r.file) >= diags_.sources().size()) return cost;
+    const SourceFile& f = diags_.sources().file(r.file);
+    auto offset = [&](SourcePos p) -> size_t {
+      if (p.line < 1 || static_cast<size_t>(p.line) > f.line_starts.size()) return f.text.size();
+      return f.line_starts[static_cast<size_t>(p.line - 1)] + static_cast<size_t>(std::max(p.col, 1) - 1);
+    };
+    size_t b = offset(r.begin), e = offset(r.end);
+    return e > b ? cost + (e - b) / 16 : cost;
+  }
+
+  // A big genome may use modules a lot, but instances may only add about as
+  // much again as its own text: an exponential expansion passes any factor.
+  size_t instance_budget() const {
+    size_t bytes = 0;
+    for (size_t i = 0; i < diags_.sources().size(); ++i) bytes += diags_.sources().file(static_cast<FileId>(i)).text.size();
+    return std::max(kMaxInstanceItems, bytes / 16);
   }
 
   // The kind a module parameter takes: protein, tissue, number or bool.

@@ -282,6 +282,10 @@ w("module_doubling.genome", "module m0() { protein P { diffusion = 0; decay = 0;
 # ... and the same without a use: a library module is checked on its own.
 w("module_doubling_lib.genome", "module m0() { protein P { diffusion = 0; decay = 0; } }\n"
   + "".join(f"module m{i}() {{ use m{i - 1}() as a; use m{i - 1}() as b; }}\n" for i in range(1, 41)))
+# ... with a long expression in the bottom one: counting items alone let 10^5 copies through.
+w("module_doubling_long.genome", "module m0() { gene g { activity " + " + ".join(["x"] * 9000) + "; } }\n"
+  + "".join(f"module m{i}() {{ use m{i - 1}() as a; use m{i - 1}() as b; }}\n" for i in range(1, 41))
+  + "use m40() as top;\n")
 # A module argument that doubles at every level: 2^60 operations if substituted blindly.
 w("argument_doubling.genome", "param r = 0.5;\nmodule m0(v = 0) { protein P { diffusion = v; decay = 0; } }\n"
   + "".join(f"module m{i}(v = 0) {{ use m{i - 1}(v = v + v) as a; }}\n" for i in range(1, 61))
@@ -294,6 +298,7 @@ check_text_only "a chain of 100,000 fields" 0 60 field_chain.genome
 check_text_only "a cycle of 100,000 fields" 1 60 field_cycle.genome "cycle"
 check_text_only "a chain of 20,000 modules" 1 60 module_chain.genome "nested too deeply"
 check_genome "modules that double at every level (40 levels)" 1 60 module_doubling.genome "too many module instances"
+check_text_only "modules that double, with a long expression at the bottom" 1 60 module_doubling_long.genome "too many module instances"
 check_genome "a library of modules that double (40 levels)" 1 60 module_doubling_lib.genome "too many module instances"
 check_genome "a module argument that doubles (60 levels)" 1 60 argument_doubling.genome "module arguments expand"
 python3 - <<'PY'

@@ -31,8 +31,12 @@ i=0
 while IFS= read -r -d '' f; do
   cp "$f" "$seed/$(printf '%04d' $i)-$(basename "$f")"
   i=$((i + 1))
-done < <(find tests examples stdlib -name '*.genome' -not -path 'tests/fuzz/corpus-run/*' -print0 | sort -z)
-cp tests/fuzz/seeds/* tests/fuzz/regressions/* "$seed"/ 2>/dev/null || true
+done < <(find tests examples stdlib -name '*.genome' -not -path 'tests/fuzz/corpus-run/*' -not -path 'tests/fuzz/regressions/*' -print0 | sort -z)
+cp tests/fuzz/seeds/* "$seed"/
+# Not the regressions named hang-*: they sit at the checker's limits and take
+# seconds each under ASan, so mutating them costs more than it finds (the
+# fuzz/replay CTest still runs them).
+find tests/fuzz/regressions -type f -not -name 'hang-*' -exec cp {} "$seed"/ \;
 echo "fuzz.sh: $(ls "$seed" | wc -l) seed inputs, corpus $(ls "$corpus" | wc -l) inputs, ${seconds}s"
 
 # -timeout: the slowest legitimate inputs (the regressions that hit the sema

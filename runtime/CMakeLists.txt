@@ -24,3 +24,8 @@ add_library(sds_sim sim/organism.cpp sim/simulation.cpp)
 target_include_directories(sds_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sds_sim PUBLIC sds_complex sds_topology sds_diffusion sds_physics sds_collision PRIVATE pthread)
 add_subdirectory(collision)
+
+# topology3d/: tetrahedral complexes — 3D embryos, division, bistellar flips, death, quality.
+add_subdirectory(topology3d)
+# surface/: the organism's boundary surface — extraction, smoothing, PLY/OBJ, previews.
+add_subdirectory(surface)

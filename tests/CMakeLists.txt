@@ -126,3 +126,8 @@ add_executable(sds_collision_tests ${CMAKE_CURRENT_SOURCE_DIR}/collision/main.cp
                ${CMAKE_CURRENT_SOURCE_DIR}/collision/collision_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/collision/alloc_count.cpp)
 target_link_libraries(sds_collision_tests PRIVATE sds_collision Catch2::Catch2)
 catch_discover_tests(sds_collision_tests PROPERTIES LABELS collision)
+
+# --- 3D topology (runtime3d/), 3D physics/collision/surfaces (surface/), stdlib outcomes (stdlib/) ---
+add_subdirectory(runtime3d)
+add_subdirectory(surface)
+add_subdirectory(stdlib)

@@ -1,0 +1,1 @@
+# surface/: see the README of this directory (filled in by its owner).

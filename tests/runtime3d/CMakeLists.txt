@@ -1,0 +1,1 @@
+# Tests of runtime3d (registered by its owner).

@@ -1,0 +1,1 @@
+# Tests of stdlib (registered by its owner).

@@ -1,0 +1,1 @@
+# Tests of surface (registered by its owner).

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "driver/doc.h"
 #include "driver/driver.h"
 #include "driver/kernel_bench.h"
 #include "jit/jit.h"
@@ -140,6 +141,26 @@ int run_bench(const std::string& file, const Common& opts, int64_t cells, double
   return kOk;
 }
 
+// `sdsc doc`: a module's documentation from its comments and declarations.
+int run_doc(const std::string& name, const Common& opts) {
+  sds::DriverOptions o = driver_options(opts);
+  sds::ModuleLookup found = sds::find_module(name, o.paths);
+  if (found.path.empty()) {
+    std::string s = sds::closest_name(name, sds::available_modules(o.paths));
+    std::cerr << "sdsc doc: error: no module or genome file '" << name << "'"
+              << (s.empty() ? "" : "; did you mean '" + s + "'?") << "\n";
+    for (const std::string& t : found.tried) std::cerr << "  not found: " << t << "\n";
+    return kGenomeErrors;
+  }
+  sds::Driver d(o);
+  const sds::ast::File* f = d.parse(found.path);
+  print_diagnostics(d, opts);
+  if (!f) return kGenomeErrors;
+  std::string title = found.path == name ? name : name + " (" + found.path + ")";
+  std::cout << sds::render_doc(*f, d.sources(), title);
+  return kOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -197,6 +218,12 @@ int main(int argc, char** argv) {
   bench->add_flag("--json", bench_json, "Print one JSON object instead of a table");
   add_common(bench, bench_opts);
 
+  Common doc_opts;
+  std::string doc_name;
+  auto* doc = app.add_subcommand("doc", "Show a module's documentation: header comment, parameters, proteins, genes, tissues");
+  doc->add_option("MODULE", doc_name, "A module name (std.limb) or a genome file")->required();
+  add_common(doc, doc_opts);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -244,6 +271,7 @@ int main(int argc, char** argv) {
       return kOk;
     });
   }
+  if (*doc) return guarded([&] { return run_doc(doc_name, doc_opts); });
   if (*bench) {
     return guarded([&] { return run_bench(bench_file, bench_opts, bench_cells, bench_seconds, bench_json); });
   }

@@ -55,5 +55,5 @@ separate_arguments(SDS_LLVM_DEFS NATIVE_COMMAND "${LLVM_DEFINITIONS}")
 target_compile_definitions(sds_jit PRIVATE ${SDS_LLVM_DEFS})
 target_link_libraries(sds_jit PUBLIC sds_ir sds_abi PRIVATE LLVM ${CMAKE_DL_LIBS})
 
-add_library(sds_driver STATIC driver/driver.cpp driver/cell_table.cpp driver/kernel_bench.cpp)
+add_library(sds_driver STATIC driver/driver.cpp driver/cell_table.cpp driver/kernel_bench.cpp driver/doc.cpp)
 target_link_libraries(sds_driver PUBLIC sds_parse sds_sema sds_lower sds_interp sds_jit)

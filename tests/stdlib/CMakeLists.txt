@@ -1,1 +1,18 @@
-# Tests of stdlib (registered by its owner).
+# Standard-library tests (label `stdlib`): each module's promised outcome, measured by a
+# Python script from the .vtu frames of a real `sdsc run`; `sdsc doc`; the installed sdsc
+# finding the installed stdlib. Scripts take the sdsc path and an output directory.
+set(SDS_STDLIB_TESTS gradient segments turing symmetry doc)
+foreach(name ${SDS_STDLIB_TESTS})
+  add_test(NAME stdlib/${name}
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.py
+                   $<TARGET_FILE:sdsc> ${CMAKE_CURRENT_BINARY_DIR}/out-${name})
+  set_tests_properties(stdlib/${name} PROPERTIES LABELS stdlib TIMEOUT 120)
+endforeach()
+
+# `cmake --install` into a prefix inside the build tree, then the installed sdsc checks a
+# genome importing std.* from another directory (no source tree on its search path).
+add_test(NAME stdlib/install
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/install-prefix
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install-work -DSTDLIB_TESTS=${CMAKE_CURRENT_SOURCE_DIR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+set_tests_properties(stdlib/install PROPERTIES LABELS stdlib TIMEOUT 120)

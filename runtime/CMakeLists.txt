@@ -20,7 +20,7 @@ add_subdirectory(physics)
 add_subdirectory(io)
 
 # sim/: the organism and the step (kernel -> proteins -> growth -> actions -> physics -> mesh).
-add_library(sds_sim sim/organism.cpp sim/simulation.cpp)
+add_library(sds_sim sim/organism.cpp sim/simulation.cpp sim/adjacency.cpp sim/thread_pool.cpp)
 target_include_directories(sds_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sds_sim PUBLIC sds_complex sds_topology sds_diffusion sds_physics sds_collision PRIVATE pthread)
 add_subdirectory(collision)

@@ -2,13 +2,12 @@
 // Laplacian over the cells' dual regions, solved implicitly so any D >= 0 is stable.
 #pragma once
 
-#include <Eigen/IterativeLinearSolvers>
-#include <Eigen/SparseCore>
-
 #include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
+
+#include "sim/parallel.h"
 
 namespace sds::diffusion {
 
@@ -38,6 +37,12 @@ struct Operator {
 // stays in [0,1]); the mesh maintenance stage's Delaunay flips make that rare inside.
 Operator build_operator_2d(std::span<const double> x, std::span<const double> y,
                            std::span<const std::array<std::int32_t, 3>> triangles);
+// The same weights and measures for an operator whose CSR (cells, row_start, neighbour:
+// sorted, symmetric, holding every edge of the triangles) is already set — the step keeps
+// its neighbour CSR and only the geometry changes. One pass over the triangles, no
+// allocation once op's arrays have their size.
+void update_operator_2d(std::span<const double> x, std::span<const double> y,
+                        std::span<const std::array<std::int32_t, 3>> triangles, Operator& op);
 
 // 3D: the P1 finite-element stiffness, w_ij = (1/6) Σ_tets l_kl cot θ_kl (θ_kl the dihedral
 // angle at the opposite edge kl), computed as −(a_i·a_j)/(9 vol) from the face area vectors;
@@ -56,6 +61,10 @@ struct StepReport {
   double residual = 0;      // relative residual |A p − b| / |b| at exit
   double mass_fix = 0;      // relative amount correction applied after the solve (see .cpp)
   int clamped_cells = 0;    // cells whose value was clamped to [0,1]
+  // Memory traffic of the solve as implemented: every array each pass reads or writes, once
+  // per pass (a chunk's neighbour gathers are taken as cache hits, writes counted once, as
+  // STREAM counts them); for comparing the solver's bytes/s with the machine's bandwidth.
+  double bytes = 0;
 };
 
 // One protein step of length dt, backward Euler in diffusion and decay, source explicit:
@@ -64,28 +73,30 @@ struct StepReport {
 // definite and an M-matrix, so for source = 0 and P_old in [0,1], P_new is in [0,1] and
 // (C = 0) Σ V P is conserved. Steady states are exact for any dt. source[i] is cell i's net
 // rate Σ a_g (produce − consume), length cells (empty = no source).
-// A Diffuser keeps the matrix, solver and vectors between calls: no allocation once warm.
+// Solved by conjugate gradients with the Jacobi preconditioner (the matrix is diagonally
+// dominant; for the usual dt D / h² << 1 a handful of iterations), warm-started from P_old,
+// on fixed row chunks with per-chunk partial sums: bit-identical for any thread count.
+// A Diffuser keeps its vectors between calls: no allocation once warm.
 class Diffuser {
  public:
-  // Sets the geometry for the following steps (call after every physics step); the
-  // Diffuser keeps its own copy (pass an rvalue to avoid it).
+  // Sets the geometry for the following steps (copied; pass an rvalue to avoid the copy).
   void set_operator(Operator op);
   const Operator& op() const { return op_; }
   // Advances p (length cells, read as the start-of-step values, updated in place).
   StepReport step(std::span<double> p, std::span<const double> source, const Protein& protein,
                   double dt);
+  // The same with an operator the caller keeps (the step's, updated in place every step).
+  StepReport step(const Operator& op, std::span<double> p, std::span<const double> source,
+                  const Protein& protein, double dt);
 
-  double tolerance = 1e-14;  // CG relative residual target
-  int max_iterations = 0;    // 0: 4 * cells + 100
+  double tolerance = 1e-12;     // CG relative residual target |b − A p| / |b|
+  int max_iterations = 0;       // 0: 4 * cells + 100
+  ChunkRunner* runner = nullptr;  // threads for the row chunks (nullptr: the caller's)
 
  private:
   Operator op_;
-  Eigen::SparseMatrix<double, Eigen::RowMajor, int> matrix_;
-  std::vector<int> diagonal_slot_;  // index into matrix_ values of each row's diagonal
-  Eigen::ConjugateGradient<Eigen::SparseMatrix<double, Eigen::RowMajor, int>,
-                           Eigen::Lower | Eigen::Upper, Eigen::DiagonalPreconditioner<double>>
-      solver_;
-  Eigen::VectorXd rhs_, guess_, solution_;
+  std::vector<double> inverse_diagonal_, rhs_, x_, r_, d_, q_;
+  std::vector<std::array<double, 3>> partial_;  // per row chunk
 };
 
 }  // namespace sds::diffusion

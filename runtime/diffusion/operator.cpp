@@ -77,13 +77,23 @@ double Operator::amount(std::span<const double> p) const {
   return sum;
 }
 
-Operator build_operator_2d(std::span<const double> x, std::span<const double> y,
-                           std::span<const std::array<std::int32_t, 3>> triangles) {
-  Operator op;
-  op.cells = static_cast<int>(x.size());
+namespace {
+
+// Position of column j in row i of a sorted CSR (the row holds it).
+inline std::int32_t entry(const Operator& op, std::int32_t i, std::int32_t j) {
+  std::int32_t e = op.row_start[i];
+  while (op.neighbour[e] != j) ++e;
+  return e;
+}
+
+}  // namespace
+
+void update_operator_2d(std::span<const double> x, std::span<const double> y,
+                        std::span<const std::array<std::int32_t, 3>> triangles, Operator& op) {
   op.volume.assign(op.cells, 0.0);
-  std::vector<EdgeWeight> contributions;
-  contributions.reserve(3 * triangles.size());
+  op.weight.assign(op.row_start[op.cells], 0.0);
+  op.clamped_edges = 0;
+  op.degenerate_simplices = 0;
   for (const auto& t : triangles) {
     const double px[3] = {x[t[0]], x[t[1]], x[t[2]]};
     const double py[3] = {y[t[0]], y[t[1]], y[t[2]]};
@@ -103,7 +113,8 @@ Operator build_operator_2d(std::span<const double> x, std::span<const double> y,
       cot[k] = dot / twice_area;  // |u × v| = twice the area
       obtuse_at[k] = dot < 0;
       len2_opposite[k] = (px[j] - px[i]) * (px[j] - px[i]) + (py[j] - py[i]) * (py[j] - py[i]);
-      contributions.push_back(edge(t[i], t[j], 0.5 * cot[k]));
+      op.weight[entry(op, t[i], t[j])] += 0.5 * cot[k];
+      op.weight[entry(op, t[j], t[i])] += 0.5 * cot[k];
     }
     const double area = 0.5 * twice_area;
     const bool obtuse = obtuse_at[0] || obtuse_at[1] || obtuse_at[2];
@@ -116,8 +127,28 @@ Operator build_operator_2d(std::span<const double> x, std::span<const double> y,
       }
     }
   }
-  assemble(contributions, op);
+  // Negative edge sums are clamped (each edge is stored twice, once per row).
+  int clamped = 0;
+  for (double& w : op.weight)
+    if (w < 0) {
+      w = 0;
+      ++clamped;
+    }
+  op.clamped_edges = clamped / 2;
   guard_volumes(op);
+}
+
+Operator build_operator_2d(std::span<const double> x, std::span<const double> y,
+                           std::span<const std::array<std::int32_t, 3>> triangles) {
+  // The CSR of the triangles' edges (weights 0), then the geometry.
+  Operator op;
+  op.cells = static_cast<int>(x.size());
+  std::vector<EdgeWeight> contributions;
+  contributions.reserve(3 * triangles.size());
+  for (const auto& t : triangles)
+    for (int k = 0; k < 3; ++k) contributions.push_back(edge(t[k], t[(k + 1) % 3], 0.0));
+  assemble(contributions, op);
+  update_operator_2d(x, y, triangles, op);
   return op;
 }
 

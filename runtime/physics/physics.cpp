@@ -43,6 +43,7 @@ struct Measure {
   double longest_edge;
 };
 
+// 2D: longest_edge is not computed (only the 3D stiffness bound uses it).
 Measure<2> measure(const std::array<Vec<2>, 3>& p) {
   Measure<2> m;
   m.value = 0.5 * ((p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]));
@@ -51,7 +52,6 @@ Measure<2> measure(const std::array<Vec<2>, 3>& p) {
     const Vec<2>& b = p[(k + 1) % 3];
     const Vec<2>& c = p[(k + 2) % 3];
     m.gradient[k] = {0.5 * (b[1] - c[1]), 0.5 * (c[0] - b[0])};
-    m.longest_edge = std::max(m.longest_edge, norm<2>(sub<2>(b, c)));
   }
   return m;
 }
@@ -96,14 +96,28 @@ void rest_measures(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectiv
   for (std::size_t s = 0; s < rest.size(); ++s) rest[s] = rest_measure<Dim>(bodies, connectivity.simplices[s]);
 }
 
+// Adds −∇E to force; with `row` (sized to the cells, zeroed) also accumulates the Gershgorin
+// row sums of M⁻¹H's bound on the same geometry (one pass for both). An edge's Hessian block
+// is 2kd along the edge and 2kd (1 − L0/|e|) across it; ‖B‖_∞ <= √Dim ‖B‖_2. A simplex's
+// Hessian is 2kv g gᵀ + 2kv (vol − vol*) ∇²vol; the entries of ∇²vol are ½ (2D) or at most
+// the longest edge / 6 (3D), a handful per row.
 template <int Dim>
 void elastic_forces(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params,
-                    std::span<const double> rest, std::array<std::vector<double>, Dim>& force) {
+                    std::span<const double> rest, std::array<std::vector<double>, Dim>& force,
+                    std::vector<double>* row = nullptr) {
+  const double root_dim = std::sqrt(static_cast<double>(Dim));
   for (const auto& e : connectivity.edges) {
     const Vec<Dim> d = sub<Dim>(load<Dim>(bodies.position, e[1]), load<Dim>(bodies.position, e[0]));
     const double length = norm<Dim>(d);
+    const double rest_length = bodies.radius[e[0]] + bodies.radius[e[1]];
+    if (row) {
+      const double across = length > 0 ? std::abs(1 - rest_length / length) : 1e6;
+      const double k = 2 * 2 * params.kd * std::max(1.0, across) * root_dim;  // diagonal + off-diagonal block
+      (*row)[e[0]] += k;
+      (*row)[e[1]] += k;
+    }
     if (!(length > 0)) continue;  // coincident cells: no direction to push along
-    const double stretch = length - (bodies.radius[e[0]] + bodies.radius[e[1]]);
+    const double stretch = length - rest_length;
     const double scale = 2 * params.kd * stretch / length;  // |F| = 2 kd stretch, along d
     for (int k = 0; k < Dim; ++k) {
       force[k][e[0]] += scale * d[k];
@@ -116,42 +130,36 @@ void elastic_forces(const Bodies<Dim>& bodies, const Connectivity<Dim>& connecti
     const double scale = -2 * params.kv * (m.value - rest[s]);
     for (int v = 0; v <= Dim; ++v)
       for (int k = 0; k < Dim; ++k) force[k][simplex[v]] += scale * m.gradient[v][k];
+    if (row) {
+      double g_sum = 0;
+      for (int v = 0; v <= Dim; ++v)
+        for (int k = 0; k < Dim; ++k) g_sum += std::abs(m.gradient[v][k]);
+      const double curvature = Dim == 2 ? 1.0 : m.longest_edge;
+      for (int v = 0; v <= Dim; ++v) {
+        double g_max = 0;
+        for (int k = 0; k < Dim; ++k) g_max = std::max(g_max, std::abs(m.gradient[v][k]));
+        (*row)[simplex[v]] += 2 * params.kv * (g_max * g_sum + std::abs(m.value - rest[s]) * curvature);
+      }
+    }
   }
+}
+
+// Gershgorin on M⁻¹H: λ_max <= max_i (1/m_i) Σ_j ‖H_ij‖_∞, from the row sums.
+template <int Dim>
+double bound_of_rows(const Bodies<Dim>& bodies, const std::vector<double>& row) {
+  double bound = 0;
+  for (std::size_t i = 0; i < row.size(); ++i) bound = std::max(bound, row[i] / bodies.mass[i]);
+  return bound;
 }
 
 template <int Dim>
 double stiffness(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params,
                  std::span<const double> rest, std::vector<double>& row) {
-  // Gershgorin on M⁻¹H: λ_max <= max_i (1/m_i) Σ_j ‖H_ij‖_∞. An edge's Hessian block is
-  // 2kd along the edge and 2kd (1 − L0/|e|) across it; ‖B‖_∞ <= √Dim ‖B‖_2.
-  const double root_dim = std::sqrt(static_cast<double>(Dim));
   row.assign(bodies.mass.size(), 0.0);
-  for (const auto& e : connectivity.edges) {
-    const double length = norm<Dim>(sub<Dim>(load<Dim>(bodies.position, e[1]), load<Dim>(bodies.position, e[0])));
-    const double rest_length = bodies.radius[e[0]] + bodies.radius[e[1]];
-    const double across = length > 0 ? std::abs(1 - rest_length / length) : 1e6;
-    const double k = 2 * 2 * params.kd * std::max(1.0, across) * root_dim;  // diagonal + off-diagonal block
-    row[e[0]] += k;
-    row[e[1]] += k;
-  }
-  // A simplex's Hessian is 2kv g gᵀ + 2kv (vol − vol*) ∇²vol; the entries of ∇²vol are
-  // ½ (2D) or at most the longest edge / 6 (3D), a handful per row.
-  for (std::size_t s = 0; s < connectivity.simplices.size(); ++s) {
-    const auto& simplex = connectivity.simplices[s];
-    const Measure<Dim> m = measure(corners<Dim>(bodies, simplex));
-    double g_sum = 0;
-    for (int v = 0; v <= Dim; ++v)
-      for (int k = 0; k < Dim; ++k) g_sum += std::abs(m.gradient[v][k]);
-    const double curvature = Dim == 2 ? 1.0 : m.longest_edge;
-    for (int v = 0; v <= Dim; ++v) {
-      double g_max = 0;
-      for (int k = 0; k < Dim; ++k) g_max = std::max(g_max, std::abs(m.gradient[v][k]));
-      row[simplex[v]] += 2 * params.kv * (g_max * g_sum + std::abs(m.value - rest[s]) * curvature);
-    }
-  }
-  double bound = 0;
-  for (std::size_t i = 0; i < row.size(); ++i) bound = std::max(bound, row[i] / bodies.mass[i]);
-  return bound;
+  std::array<std::vector<double>, Dim> scratch;
+  for (auto& f : scratch) f.assign(bodies.mass.size(), 0.0);
+  elastic_forces<Dim>(bodies, connectivity, params, rest, scratch, &row);
+  return bound_of_rows<Dim>(bodies, row);
 }
 
 }  // namespace
@@ -227,7 +235,7 @@ double Physics<Dim>::stiffness_bound(const Bodies<Dim>& bodies, const Connectivi
 
 template <int Dim>
 void Physics<Dim>::total_forces(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
-                                const Params& params) {
+                                const Params& params, std::vector<double>* row) {
   const std::size_t n = bodies.mass.size();
   for (int k = 0; k < Dim; ++k) {
     if (bodies.active_force[k].empty())
@@ -235,7 +243,8 @@ void Physics<Dim>::total_forces(const Bodies<Dim>& bodies, const Connectivity<Di
     else
       force_[k].assign(bodies.active_force[k].begin(), bodies.active_force[k].end());
   }
-  elastic_forces<Dim>(bodies, connectivity, params, rest_, force_);
+  if (row) row->assign(n, 0.0);
+  elastic_forces<Dim>(bodies, connectivity, params, rest_, force_, row);
 }
 
 template <int Dim>
@@ -244,11 +253,16 @@ StepReport Physics<Dim>::step(const Bodies<Dim>& bodies, const Connectivity<Dim>
   constexpr int kReestimateEvery = 32;  // sub-steps between stiffness bounds
   const std::size_t n = bodies.mass.size();
   rest_measures<Dim>(bodies, connectivity, rest_);
-  total_forces(bodies, connectivity, params);  // F(x) at the start; then carried from sub-step to sub-step
+  // F(x) at the start, with the stiffness bound of the same geometry; then F is carried from
+  // sub-step to sub-step, and the bound is taken again with the forces every few sub-steps.
+  total_forces(bodies, connectivity, params, &row_);
+  bool bound_fresh = true;
   StepReport report;
   double remaining = dt;
   while (remaining > 0 && !report.capped) {
-    const double lambda = stiffness<Dim>(bodies, connectivity, params, rest_, row_);
+    if (!bound_fresh) total_forces(bodies, connectivity, params, &row_);  // same positions: same forces
+    bound_fresh = false;
+    const double lambda = bound_of_rows<Dim>(bodies, row_);
     const double stable = lambda > 0 ? params.safety / std::sqrt(lambda) : remaining;
     double count = std::ceil(remaining / stable);
     if (report.substeps + count > params.max_substeps) {

@@ -77,7 +77,9 @@ class Physics {
                                 const Params& params);
 
  private:
-  void total_forces(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params);
+  // force_ = active + elastic forces; with row, also the stiffness bound's row sums.
+  void total_forces(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params,
+                    std::vector<double>* row = nullptr);
 
   std::array<std::vector<double>, Dim> force_;
   std::vector<double> rest_;  // preferred measure of every simplex (radii are fixed in a step)

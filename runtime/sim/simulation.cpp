@@ -14,32 +14,27 @@ namespace sds {
 namespace {
 using Clock = std::chrono::steady_clock;
 
-template <class T>
-void fit(std::vector<T>& v, size_t n) {
-  v.assign(n, T{});
-}
+// Sizes k arrays of n entries each, keeping their capacity (no clearing: every entry is
+// written before it is read).
 template <class T>
 void fit(std::vector<std::vector<T>>& v, size_t k, size_t n) {
   v.resize(k);
-  for (auto& a : v) a.assign(n, T{});
+  for (auto& a : v) a.resize(n);
 }
-template <class T>
-std::vector<T*> ptrs(std::vector<std::vector<T>>& v) {
-  std::vector<T*> p;
-  for (auto& a : v) p.push_back(a.data());
-  return p;
-}
-template <class T>
-std::vector<const T*> cptrs(const std::vector<std::vector<T>>& v) {
-  std::vector<const T*> p;
-  for (const auto& a : v) p.push_back(a.data());
-  return p;
+template <class P, class T>
+void pointers(std::vector<P>& out, std::vector<std::vector<T>>& v) {
+  out.clear();
+  for (auto& a : v) out.push_back(a.data());
 }
 }  // namespace
 
 Simulation::Simulation(GenomeSpec genome, Organism organism, int threads)
-    : genome_(std::move(genome)), org_(std::move(organism)), threads_(std::max(1, threads)) {
+    : pool_(std::make_unique<ThreadPool>(std::max(1, threads))),
+      genome_(std::move(genome)),
+      org_(std::move(organism)),
+      threads_(std::max(1, threads)) {
   org_.resize(genome_.proteins.size(), genome_.states.size(), genome_.genes.size());
+  diffuser_.runner = pool_.get();
 }
 
 bool Simulation::fail(const char* stage, const std::string& msg, int64_t cell_slot) {
@@ -67,15 +62,29 @@ bool Simulation::step() {
   return true;
 }
 
-std::vector<double> Simulation::cell_volumes() const {
+void Simulation::rebuild_adjacency() {
+  adj_.build(org_.complex);
+  const size_t n = adj_.cells();
+  operator_.cells = static_cast<int>(n);
+  operator_.row_start.assign(adj_.row_start.begin(), adj_.row_start.end());
+  operator_.neighbour.assign(adj_.neighbour.begin(), adj_.neighbour.end());
+  topology_changed_ = false;
+}
+
+void Simulation::accumulate_cell_volumes(std::vector<double>& v) const {
   const Complex& k = org_.complex;
-  std::vector<double> v(k.cell_slots(), 0.0);
+  v.assign(k.cell_slots(), 0.0);
   double share = 1.0 / k.simplex_size();
   for (SimplexIndex s = 0; s < k.simplex_slots(); ++s) {
     if (!k.simplex_alive(s)) continue;
     double a = std::fabs(k.signed_volume(s)) * share;
     for (int j = 0; j < k.simplex_size(); ++j) v[k.simplex(s)[static_cast<size_t>(j)]] += a;
   }
+}
+
+std::vector<double> Simulation::cell_volumes() const {
+  std::vector<double> v;
+  accumulate_cell_volumes(v);
   return v;
 }
 
@@ -83,27 +92,40 @@ std::vector<double> Simulation::cell_volumes() const {
 bool Simulation::stage_kernel() {
   Complex& k = org_.complex;
   org_.resize();
-  size_t n = k.cell_slots();
-  int dim = k.dim();
-  fit(x_, n);
-  fit(y_, n);
-  fit(z_, n);
-  fit(boundary_, n);
-  fit(ids_, n);
-  volume_ = cell_volumes();
-  nbr_begin_.assign(n + 1, 0);
+  const size_t n = k.cell_slots();
+  const int dim = k.dim();
+  // The previous step's divisions, deaths or flips changed the complex: one linear rebuild.
+  if (dim == 2 && (topology_changed_ || adj_.cells() != k.cell_count() || adj_.triangles.size() != k.simplex_count()))
+    rebuild_adjacency();
+  for (auto* v : {&x_, &y_, &z_, &radius_}) v->resize(n);
+  boundary_.resize(n);
+  ids_.resize(n);
+  accumulate_cell_volumes(volume_);
+  nbr_begin_.resize(n + 1);
   nbr_index_.clear();
-  std::vector<double> radius(n, 0.0);
+  nbr_begin_[0] = 0;
+  size_t next = 0;  // next compact cell (live cells in slot order)
   for (CellIndex c = 0; c < n; ++c) {
     if (k.alive(c)) {
       const double* p = k.position_data(c);
       x_[c] = p[0];
       y_[c] = p[1];
       z_[c] = dim == 3 ? p[2] : 0.0;
-      radius[c] = k.radius(c);
+      radius_[c] = k.radius(c);
       ids_[c] = k.id(c);
-      boundary_[c] = dim == 2 ? k.on_boundary(c) : 0;
-      for (CellIndex j : k.neighbours(c)) nbr_index_.push_back(static_cast<int32_t>(j));
+      if (dim == 2) {
+        const size_t i = next++;
+        boundary_[c] = adj_.on_boundary[i];
+        for (int32_t e = adj_.row_start[i]; e < adj_.row_start[i + 1]; ++e)
+          nbr_index_.push_back(static_cast<int32_t>(adj_.live[static_cast<size_t>(adj_.neighbour[static_cast<size_t>(e)])]));
+      } else {
+        boundary_[c] = 0;
+        for (CellIndex j : k.neighbours(c)) nbr_index_.push_back(static_cast<int32_t>(j));
+      }
+    } else {
+      x_[c] = y_[c] = z_[c] = radius_[c] = 0;
+      ids_[c] = 0;
+      boundary_[c] = 0;
     }
     nbr_begin_[c + 1] = static_cast<int32_t>(nbr_index_.size());
   }
@@ -115,21 +137,23 @@ bool Simulation::stage_kernel() {
   fit(protein_val_, P, n);
   fit(state_set_, S, n);
   fit(protein_set_, P, n);
-  fit(growth_, n);
+  growth_.resize(n);
   for (int c = 0; c < 3; ++c) {
-    fit(move_[c], n);
-    fit(divdir_[c], n);
+    move_[c].resize(n);
+    divdir_[c].resize(n);
   }
-  fit(die_, n);
-  fit(divide_, n);
-  fit(become_, n);
+  die_.resize(n);
+  divide_.resize(n);
+  become_.resize(n);
 
-  auto prot = cptrs(org_.protein), st = cptrs(org_.state), gp = cptrs(org_.gene);
+  pointers(in_protein_, org_.protein);
+  pointers(in_state_, org_.state);
+  pointers(in_gene_, org_.gene);
   SdsCells cells{};
   cells.x = x_.data();
   cells.y = y_.data();
   cells.z = z_.data();
-  cells.radius = radius.data();
+  cells.radius = radius_.data();
   cells.mass = org_.mass.data();
   cells.volume = volume_.data();
   cells.age = org_.age.data();
@@ -137,18 +161,23 @@ bool Simulation::stage_kernel() {
   cells.tissue = org_.tissue.data();
   cells.on_boundary = boundary_.data();
   cells.id = ids_.data();
-  cells.protein = prot.data();
-  cells.state = st.data();
-  cells.gene_prev = gp.data();
+  cells.protein = in_protein_.data();
+  cells.state = in_state_.data();
+  cells.gene_prev = in_gene_.data();
   cells.nbr_begin = nbr_begin_.data();
   cells.nbr_index = nbr_index_.data();
   SdsGlobals globals{genome_.params.data(), time_, genome_.dt, genome_.seed, static_cast<uint64_t>(step_)};
-  auto ga = ptrs(gene_out_), pr = ptrs(rate_), fi = ptrs(field_), sv = ptrs(state_val_), pv = ptrs(protein_val_);
-  auto ss = ptrs(state_set_), ps = ptrs(protein_set_);
+  pointers(out_gene_, gene_out_);
+  pointers(out_rate_, rate_);
+  pointers(out_field_, field_);
+  pointers(out_state_, state_val_);
+  pointers(out_protein_, protein_val_);
+  pointers(out_state_set_, state_set_);
+  pointers(out_protein_set_, protein_set_);
   SdsOutputs out{};
-  out.gene_activity = ga.data();
-  out.protein_rate = pr.data();
-  out.field = fi.data();
+  out.gene_activity = out_gene_.data();
+  out.protein_rate = out_rate_.data();
+  out.field = out_field_.data();
   out.growth = growth_.data();
   out.move_x = move_[0].data();
   out.move_y = move_[1].data();
@@ -159,28 +188,20 @@ bool Simulation::stage_kernel() {
   out.divide_y = divdir_[1].data();
   out.divide_z = divdir_[2].data();
   out.become = become_.data();
-  out.state_value = sv.data();
-  out.state_set = ss.data();
-  out.protein_value = pv.data();
-  out.protein_set = ps.data();
+  out.state_value = out_state_.data();
+  out.state_set = out_state_set_.data();
+  out.protein_value = out_protein_.data();
+  out.protein_set = out_protein_set_.data();
 
-  int64_t total = static_cast<int64_t>(n);
-  // Disjoint ranges of at least 64 cells per thread (results do not depend on the split).
-  int workers = static_cast<int>(std::min<int64_t>(threads_, total / 64 + 1));
-  if (workers == 1) {
-    genome_.kernel(&cells, &globals, &out, 0, total);
-  } else {
-    std::vector<std::thread> pool;
-    for (int w = 0; w < workers; ++w) {
-      int64_t b = total * w / workers, e = total * (w + 1) / workers;
-      pool.emplace_back([&, b, e] { genome_.kernel(&cells, &globals, &out, b, e); });
-    }
-    for (auto& t : pool) t.join();
-  }
-  for (CellIndex c = 0; c < n; ++c) {
-    if (!k.alive(c)) continue;
-    for (size_t g = 0; g < G; ++g)
-      if (!std::isfinite(gene_out_[g][c]))
+  // Fixed ranges of cell slots (the results do not depend on which thread runs which).
+  for_chunks(pool_.get(), chunk_count(n), [&](size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, n);
+    genome_.kernel(&cells, &globals, &out, static_cast<int64_t>(r.begin), static_cast<int64_t>(r.end));
+  });
+  for (size_t g = 0; g < G; ++g) {
+    const std::vector<double>& a = gene_out_[g];
+    for (CellIndex c = 0; c < n; ++c)
+      if (!std::isfinite(a[c]) && k.alive(c))
         return fail("kernel", "gene '" + genome_.genes[g] + "' has a non-finite activity", c);
   }
   // This step's activities are what gene names read next step.
@@ -189,22 +210,54 @@ bool Simulation::stage_kernel() {
 }
 
 // --- 2. proteins: production/consumption, then diffusion and decay ---
+// Diffusion and decay are implicit (stable for any D): the production added to P is the
+// explicit source; decay and diffusion are solved together on the compact cells.
 bool Simulation::stage_proteins() {
   Complex& k = org_.complex;
-  double dt = genome_.dt;
+  const double dt = genome_.dt;
+  bool transport = false;
+  for (const GenomeSpec::Protein& spec : genome_.proteins) transport |= spec.diffusion != 0 || spec.decay != 0;
+  if (transport) {
+    if (topology_changed_) rebuild_adjacency();
+    const size_t n = adj_.cells();
+    cx_.resize(n);
+    cy_.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      const double* p = k.position_data(adj_.live[i]);
+      cx_[i] = p[0];
+      cy_[i] = p[1];
+    }
+    const auto t0 = Clock::now();
+    diffusion::update_operator_2d(cx_, cy_, adj_.triangles, operator_);
+    diffusion_stats_.update_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+  }
   for (size_t p = 0; p < genome_.proteins.size(); ++p) {
+    const GenomeSpec::Protein& spec = genome_.proteins[p];
     std::vector<double>& P = org_.protein[p];
-    for (CellIndex c = 0; c < k.cell_slots(); ++c) {
-      if (!k.alive(c)) continue;
-      double r = rate_[p][c];
-      if (!std::isfinite(r))
-        return fail("proteins", "protein '" + genome_.proteins[p].name + "' has a non-finite rate", c);
-      P[c] += dt * r;
+    const std::vector<double>& rate = rate_[p];
+    for (CellIndex c = 0; c < k.cell_slots(); ++c)
+      if (!std::isfinite(rate[c]) && k.alive(c))
+        return fail("proteins", "protein '" + spec.name + "' has a non-finite rate", c);
+    if (spec.diffusion == 0 && spec.decay == 0) {
+      for (CellIndex c = 0; c < k.cell_slots(); ++c)
+        if (k.alive(c)) P[c] = std::min(1.0, std::max(0.0, P[c] + dt * rate[c]));
+      continue;
+    }
+    const size_t n = adj_.cells();
+    cvalue_.resize(n);
+    for (size_t i = 0; i < n; ++i) cvalue_[i] = P[adj_.live[i]] + dt * rate[adj_.live[i]];
+    const auto t0 = Clock::now();
+    const diffusion::StepReport report = diffuser_.step(operator_, cvalue_, {}, {spec.diffusion, spec.decay}, dt);
+    diffusion_stats_.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    diffusion_stats_.bytes += report.bytes;
+    diffusion_stats_.iterations += report.iterations;
+    ++diffusion_stats_.solves;
+    for (size_t i = 0; i < n; ++i) {
+      if (!std::isfinite(cvalue_[i]))
+        return fail("proteins", "protein '" + spec.name + "' became non-finite in diffusion", adj_.live[i]);
+      P[adj_.live[i]] = cvalue_[i];  // the solver leaves it in [0, 1]
     }
   }
-  if (!diffuse()) return false;
-  for (size_t p = 0; p < genome_.proteins.size(); ++p)
-    for (double& v : org_.protein[p]) v = std::min(1.0, std::max(0.0, v));
   return true;
 }
 
@@ -224,36 +277,52 @@ bool Simulation::stage_growth() {
 }
 
 // --- 4. actions, in increasing cell id: die, divide, become, set ---
+// A cell's set/become touch only that cell, so they are applied in one pass over the
+// slots; death and division change the complex and run in increasing cell id (only the
+// cells that ask are sorted). A cell that asks to die does nothing else.
+// Any topological operation added here must set topology_changed_.
 bool Simulation::stage_actions() {
   Complex& k = org_.complex;
-  std::vector<CellIndex> order = k.cells();
-  std::sort(order.begin(), order.end(), [&](CellIndex a, CellIndex b) { return k.id(a) < k.id(b); });
-  for (CellIndex c : order) {
+  const size_t S = genome_.states.size(), P = genome_.proteins.size(), T = genome_.tissues.size();
+  acting_.clear();
+  for (CellIndex c = 0; c < k.cell_slots(); ++c) {
     if (!k.alive(c)) continue;
+    if (die_[c] || divide_[c]) acting_.push_back({k.id(c), c});
+    if (die_[c]) continue;
+    for (size_t s = 0; s < S; ++s)
+      if (state_set_[s][c]) org_.state[s][c] = state_val_[s][c];
+    for (size_t p = 0; p < P; ++p)
+      if (protein_set_[p][c]) org_.protein[p][c] = std::min(1.0, std::max(0.0, protein_val_[p][c]));
+    if (become_[c] >= 0 && static_cast<size_t>(become_[c]) < T) org_.tissue[c] = become_[c];
+  }
+  std::sort(acting_.begin(), acting_.end());
+  for (const auto& [id, c] : acting_) {
+    // The slot may have been freed and reused by a daughter earlier in this pass.
+    if (!k.alive(c) || k.id(c) != id) continue;
     if (die_[c]) {
       if (k.cell_count() <= 1) continue;  // the last cell stays: an organism of none is no run
+      topology_changed_ = true;
       topo2d::kill(k, c);
       continue;
     }
-    for (size_t s = 0; s < genome_.states.size(); ++s)
-      if (state_set_[s][c]) org_.state[s][c] = state_val_[s][c];
-    for (size_t p = 0; p < genome_.proteins.size(); ++p)
-      if (protein_set_[p][c]) org_.protein[p][c] = std::min(1.0, std::max(0.0, protein_val_[p][c]));
-    if (become_[c] >= 0 && static_cast<size_t>(become_[c]) < genome_.tissues.size()) org_.tissue[c] = become_[c];
-    if (divide_[c]) {
-      if (static_cast<int64_t>(k.cell_count()) + 1 > genome_.max_cells)
-        return fail("actions", "division would exceed world.max_cells = " + std::to_string(genome_.max_cells), c);
-      Eigen::Vector2d dir(divdir_[0][c], divdir_[1][c]);
-      topo2d::Division d = dir.squaredNorm() > 0 && std::isfinite(dir.squaredNorm())
-                               ? topo2d::divide(k, c, dir.normalized())
-                               : topo2d::divide(k, c);
-      if (d.ok) {
-        org_.inherit(d.aft, d.fore);
-        for (CellIndex daughter : {d.aft, d.fore}) {
-          org_.generation[daughter] += 1;
-          org_.age[daughter] = 0;
-          org_.mass[daughter] = cell_mass(k.dim(), k.radius(daughter));
-        }
+    if (static_cast<int64_t>(k.cell_count()) + 1 > genome_.max_cells)
+      return fail("actions", "division would exceed world.max_cells = " + std::to_string(genome_.max_cells), c);
+    Eigen::Vector2d dir(divdir_[0][c], divdir_[1][c]);
+    topology_changed_ = true;
+    topo2d::Division d = dir.squaredNorm() > 0 && std::isfinite(dir.squaredNorm())
+                             ? topo2d::divide(k, c, dir.normalized())
+                             : topo2d::divide(k, c);
+    if (d.ok) {
+      org_.inherit(d.aft, d.fore);
+      for (CellIndex daughter : {d.aft, d.fore}) {
+        org_.generation[daughter] += 1;
+        org_.age[daughter] = 0;
+        org_.mass[daughter] = cell_mass(k.dim(), k.radius(daughter));
+      }
+      // The new cell has no kernel output of its own yet: no active force, no action.
+      if (d.fore < move_[0].size()) {
+        move_[0][d.fore] = move_[1][d.fore] = move_[2][d.fore] = 0;
+        die_[d.fore] = divide_[d.fore] = 0;
       }
     }
   }
@@ -261,88 +330,31 @@ bool Simulation::stage_actions() {
   return true;
 }
 
-void Simulation::compact() {
-  const Complex& k = org_.complex;
-  live_ = k.cells();
-  compact_of_.assign(k.cell_slots(), -1);
-  for (size_t i = 0; i < live_.size(); ++i) compact_of_[live_[i]] = static_cast<int32_t>(i);
-  triangles_.clear();
-  edges_.clear();
-  for (SimplexIndex t : k.simplices()) {
-    const Simplex& s = k.simplex(t);
-    std::array<int32_t, 3> tri{compact_of_[s[0]], compact_of_[s[1]], compact_of_[s[2]]};
-    triangles_.push_back(tri);
-    for (int e = 0; e < 3; ++e) {
-      int32_t a = tri[static_cast<size_t>(e)], b = tri[static_cast<size_t>((e + 1) % 3)];
-      edges_.push_back({std::min(a, b), std::max(a, b)});
-    }
-  }
-  std::sort(edges_.begin(), edges_.end());
-  // An edge in exactly one triangle is on the boundary.
-  boundary_edges_.clear();
-  for (size_t i = 0; i < edges_.size();) {
-    size_t j = i;
-    while (j < edges_.size() && edges_[j] == edges_[i]) ++j;
-    if (j - i == 1) boundary_edges_.push_back(edges_[i]);
-    i = j;
-  }
-  edges_.erase(std::unique(edges_.begin(), edges_.end()), edges_.end());
-}
-
-// Diffusion and decay (implicit, stable for any D): the production already
-// added to P is the explicit source; decay and diffusion are solved together.
-bool Simulation::diffuse() {
-  if (genome_.proteins.empty()) return true;
-  compact();
-  size_t n = live_.size();
-  std::vector<double> x(n), y(n);
-  for (size_t i = 0; i < n; ++i) {
-    const double* p = org_.complex.position_data(live_[i]);
-    x[i] = p[0];
-    y[i] = p[1];
-  }
-  diffusion::Operator op = diffusion::build_operator_2d(x, y, triangles_);
-  diffuser_.set_operator(op);
-  std::vector<double> P(n), none;
-  for (size_t p = 0; p < genome_.proteins.size(); ++p) {
-    const GenomeSpec::Protein& spec = genome_.proteins[p];
-    if (spec.diffusion == 0 && spec.decay == 0) continue;
-    for (size_t i = 0; i < n; ++i) P[i] = org_.protein[p][live_[i]];
-    diffusion::StepReport r = diffuser_.step(P, none, {spec.diffusion, spec.decay}, genome_.dt);
-    for (size_t i = 0; i < n; ++i) {
-      if (!std::isfinite(P[i]))
-        return fail("proteins", "protein '" + spec.name + "' became non-finite in diffusion", live_[i]);
-      org_.protein[p][live_[i]] = P[i];
-    }
-    (void)r;
-  }
-  return true;
-}
-
 // --- 5. physics: springs, area preservation, damping, active forces ---
 bool Simulation::stage_physics() {
   Complex& k = org_.complex;
   org_.resize();
-  compact();
-  size_t n = live_.size();
-  std::vector<double> x(n), y(n), vx(n), vy(n), m(n), r(n), fx(n), fy(n);
+  if (topology_changed_) rebuild_adjacency();
+  const size_t n = adj_.cells();
+  for (auto* v : {&cx_, &cy_, &cvx_, &cvy_, &cmass_, &cradius_, &cfx_, &cfy_}) v->resize(n);
   for (size_t i = 0; i < n; ++i) {
-    CellIndex c = live_[i];
+    CellIndex c = adj_.live[i];
     const double* p = k.position_data(c);
-    x[i] = p[0];
-    y[i] = p[1];
-    vx[i] = org_.velocity[2 * c];
-    vy[i] = org_.velocity[2 * c + 1];
-    m[i] = std::max(org_.mass[c], 1e-9);
-    r[i] = k.radius(c);
+    cx_[i] = p[0];
+    cy_[i] = p[1];
+    cvx_[i] = org_.velocity[2 * c];
+    cvy_[i] = org_.velocity[2 * c + 1];
+    cmass_[i] = std::max(org_.mass[c], 1e-9);
+    cradius_[i] = k.radius(c);
     // Cells born this step have no kernel output yet: no active force.
-    fx[i] = c < move_[0].size() && std::isfinite(move_[0][c]) ? move_[0][c] : 0.0;
-    fy[i] = c < move_[1].size() && std::isfinite(move_[1][c]) ? move_[1][c] : 0.0;
+    cfx_[i] = c < move_[0].size() && std::isfinite(move_[0][c]) ? move_[0][c] : 0.0;
+    cfy_[i] = c < move_[1].size() && std::isfinite(move_[1][c]) ? move_[1][c] : 0.0;
   }
-  before_physics_.assign(k.cell_slots() * 2, 0.0);
-  for (CellIndex c : live_) std::copy(k.position_data(c), k.position_data(c) + 2, &before_physics_[2 * c]);
-  physics::Bodies<2> bodies{{x, y}, {vx, vy}, m, r, {fx, fy}};
-  physics::Connectivity<2> conn{edges_, triangles_};
+  const size_t coordinates = k.cell_slots() * 2;
+  before_physics_.resize(coordinates);
+  if (coordinates) std::copy(k.position_data(0), k.position_data(0) + coordinates, before_physics_.begin());
+  physics::Bodies<2> bodies{{cx_, cy_}, {cvx_, cvy_}, cmass_, cradius_, {cfx_, cfy_}};
+  physics::Connectivity<2> conn{adj_.edges, adj_.triangles};
   physics::Params params;
   params.kd = genome_.spring;
   params.kv = genome_.volume;
@@ -351,43 +363,114 @@ bool Simulation::stage_physics() {
   if (rep.capped) return fail("physics", "the integrator needed more than its maximum number of sub-steps");
   // Collisions: boundary cells that entered a non-adjacent part of the
   // organism are pushed back out (momentum-conserving, spatial hashing).
-  if (genome_.collisions && !boundary_edges_.empty()) {
-    collision::Mesh mesh{x, y, r, boundary_edges_, triangles_};
-    collision::resolve(collider_, mesh, x, y, vx, vy, m);
+  if (genome_.collisions && !adj_.boundary_edges.empty()) {
+    collision::Mesh mesh{cx_, cy_, cradius_, adj_.boundary_edges, adj_.triangles};
+    collision::resolve(collider_, mesh, cx_, cy_, cvx_, cvy_, cmass_);
   }
   for (size_t i = 0; i < n; ++i) {
-    if (!std::isfinite(x[i]) || !std::isfinite(y[i]))
-      return fail("physics", "a cell's position became non-finite (numerical blow-up)", live_[i]);
-    CellIndex c = live_[i];
+    if (!std::isfinite(cx_[i]) || !std::isfinite(cy_[i]))
+      return fail("physics", "a cell's position became non-finite (numerical blow-up)", adj_.live[i]);
+    CellIndex c = adj_.live[i];
     double* p = k.position_data(c);
-    p[0] = x[i];
-    p[1] = y[i];
-    org_.velocity[2 * c] = vx[i];
-    org_.velocity[2 * c + 1] = vy[i];
+    p[0] = cx_[i];
+    p[1] = cy_[i];
+    org_.velocity[2 * c] = cvx_[i];
+    org_.velocity[2 * c + 1] = cvy_[i];
   }
   return true;
 }
 
 double Simulation::elastic_energy() const {
-  auto* self = const_cast<Simulation*>(this);
-  self->compact();
+  Adjacency adj;
+  adj.build(org_.complex);
   const Complex& k = org_.complex;
-  size_t n = live_.size();
+  size_t n = adj.cells();
   std::vector<double> x(n), y(n), v(n, 0.0), m(n, 1.0), r(n);
   for (size_t i = 0; i < n; ++i) {
-    const double* p = k.position_data(live_[i]);
+    const double* p = k.position_data(adj.live[i]);
     x[i] = p[0];
     y[i] = p[1];
-    r[i] = k.radius(live_[i]);
+    r[i] = k.radius(adj.live[i]);
   }
   std::vector<double> vy = v;
   physics::Bodies<2> bodies{{x, y}, {v, vy}, m, r, {}};
-  physics::Connectivity<2> conn{edges_, triangles_};
+  physics::Connectivity<2> conn{adj.edges, adj.triangles};
   physics::Params params;
   params.kd = genome_.spring;
   params.kv = genome_.volume;
   params.damping = genome_.damping;
   return physics::Physics<2>::energy(bodies, conn, params).elastic();
+}
+
+namespace {
+
+// The angle at p of the triangle (p, q, r), as the topology's balancing measures it.
+double angle_at(const double* p, const double* q, const double* r) {
+  const double ux = q[0] - p[0], uy = q[1] - p[1], vx = r[0] - p[0], vy = r[1] - p[1];
+  return std::atan2(std::abs(ux * vy - uy * vx), ux * vx + uy * vy);
+}
+
+// Cells c, d opposite the interior edge ab ((a,b,c) and (b,a,d) counter-clockwise), or false.
+bool edge_opposites(const Complex& k, CellIndex a, CellIndex b, CellIndex& c, CellIndex& d) {
+  c = d = kNone;
+  if (!k.alive(a) || !k.alive(b)) return false;
+  for (SimplexIndex s : k.incident(a)) {
+    const Simplex& t = k.simplex(s);
+    const int i = t[0] == a ? 0 : t[1] == a ? 1 : 2;
+    if (t[static_cast<size_t>((i + 1) % 3)] == b) c = t[static_cast<size_t>((i + 2) % 3)];
+    if (t[static_cast<size_t>((i + 2) % 3)] == b) d = t[static_cast<size_t>((i + 1) % 3)];
+  }
+  return c != kNone && d != kNone;
+}
+
+// The balancing criterion of topo2d::balance: the angles opposite ab sum to more than pi.
+bool non_delaunay(const Complex& k, CellIndex a, CellIndex b, CellIndex c, CellIndex d) {
+  const double* pa = k.position_data(a);
+  const double* pb = k.position_data(b);
+  return angle_at(k.position_data(c), pa, pb) + angle_at(k.position_data(d), pa, pb) > M_PI + 1e-9;
+}
+
+}  // namespace
+
+int Simulation::balance_mesh(int max_passes) {
+  Complex& k = org_.complex;
+  // Pass 1 screens every interior edge on the compact arrays without trigonometry:
+  // alpha + beta > pi  <=>  cot alpha + cot beta < 0  <=>  dot_c |cross_d| + dot_d |cross_c| < 0
+  // (alpha, beta in (0, pi)); a small positive margin keeps rounding from hiding an edge,
+  // and the exact criterion decides.
+  flip_work_.clear();
+  for (size_t e = 0; e < adj_.edges.size(); ++e) {
+    const auto [c, d] = adj_.opposite[e];
+    if (c < 0 || d < 0) continue;
+    const auto [a, b] = adj_.edges[e];
+    const double ax = cx_[static_cast<size_t>(a)], ay = cy_[static_cast<size_t>(a)];
+    const double bx = cx_[static_cast<size_t>(b)], by = cy_[static_cast<size_t>(b)];
+    const double ux = ax - cx_[static_cast<size_t>(c)], uy = ay - cy_[static_cast<size_t>(c)];
+    const double vx = bx - cx_[static_cast<size_t>(c)], vy = by - cy_[static_cast<size_t>(c)];
+    const double sx = ax - cx_[static_cast<size_t>(d)], sy = ay - cy_[static_cast<size_t>(d)];
+    const double tx = bx - cx_[static_cast<size_t>(d)], ty = by - cy_[static_cast<size_t>(d)];
+    const double cross_c = std::abs(ux * vy - uy * vx), dot_c = ux * vx + uy * vy;
+    const double cross_d = std::abs(sx * ty - sy * tx), dot_d = sx * tx + sy * ty;
+    const double sum = dot_c * cross_d + dot_d * cross_c;
+    if (sum < 1e-12 * (std::abs(dot_c) * cross_d + std::abs(dot_d) * cross_c))
+      flip_work_.push_back({adj_.live[static_cast<size_t>(a)], adj_.live[static_cast<size_t>(b)]});
+  }
+  int flips = 0;
+  for (int pass = 0; pass < max_passes && !flip_work_.empty(); ++pass) {
+    flip_next_.clear();
+    for (const auto& [a, b] : flip_work_) {
+      CellIndex c, d;
+      if (!edge_opposites(k, a, b, c, d) || !non_delaunay(k, a, b, c, d)) continue;
+      if (!topo2d::flip(k, a, b)) continue;
+      ++flips;
+      // Only the outer edges of the flipped quadrilateral can have changed their status.
+      for (const auto& e : {std::array<CellIndex, 2>{a, c}, {c, b}, {b, d}, {d, a}})
+        flip_next_.push_back({std::min(e[0], e[1]), std::max(e[0], e[1])});
+    }
+    flip_work_.swap(flip_next_);
+  }
+  if (flips > 0) topology_changed_ = true;
+  return flips;
 }
 
 // --- 6. mesh maintenance: Delaunay-ward flips; no inverted simplex survives ---
@@ -396,10 +479,11 @@ double Simulation::elastic_energy() const {
 // gets its cells' positions from before the physics stage back, where every
 // triangle was positive (their velocities are zeroed): the step is then a
 // smaller one for those cells, never an invalid complex.
+// Any topological operation added here must set topology_changed_.
 bool Simulation::stage_mesh() {
   Complex& k = org_.complex;
   if (k.dim() != 2) return true;
-  topo2d::balance(k, 4);
+  balance_mesh(4);
   auto inverted = [&] {
     std::vector<SimplexIndex> bad;
     for (SimplexIndex s = 0; s < k.simplex_slots(); ++s)
@@ -412,7 +496,10 @@ bool Simulation::stage_mesh() {
       if (!k.simplex_alive(s) || k.signed_volume(s) > 0) continue;
       Simplex t = k.simplex(s);
       for (int e = 0; e < 3; ++e)
-        if (topo2d::flip(k, t[static_cast<size_t>(e)], t[static_cast<size_t>((e + 1) % 3)])) break;
+        if (topo2d::flip(k, t[static_cast<size_t>(e)], t[static_cast<size_t>((e + 1) % 3)])) {
+          topology_changed_ = true;
+          break;
+        }
     }
     bad = inverted();
   }

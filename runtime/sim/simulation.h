@@ -1,11 +1,15 @@
 // One organism developing under one genome: the step as a fixed sequence of
 // named stages (spec §5): kernel -> proteins -> growth -> actions -> physics ->
-// mesh. Deterministic for a given seed whatever the thread count: only the
-// kernel stage runs in parallel, on disjoint cell ranges.
+// mesh. Deterministic for a given seed whatever the thread count: the parallel
+// parts (kernel ranges, the diffusion solver's row chunks) split the work into
+// chunks fixed by the problem size, never by the thread count, and reduce in
+// chunk order. The step allocates nothing once warm: the connectivity is
+// rebuilt in one linear pass into arrays that keep their capacity.
 #pragma once
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -13,7 +17,9 @@
 #include "collision/collision.h"
 #include "diffusion/diffusion.h"
 #include "physics/physics.h"
+#include "sim/adjacency.h"
 #include "sim/organism.h"
+#include "sim/thread_pool.h"
 
 namespace sds {
 
@@ -63,9 +69,22 @@ class Simulation {
   int64_t steps_done() const { return step_; }
   double time() const { return time_; }
   const Organism& organism() const { return org_; }
-  Organism& organism() { return org_; }
+  // Mutable access: the caller may change the complex, so the step's connectivity is
+  // rebuilt before it is used again (read through a const Simulation to avoid that).
+  Organism& organism() {
+    topology_changed_ = true;
+    return org_;
+  }
   const GenomeSpec& genome() const { return genome_; }
   const StageTimes& times() const { return times_; }
+  // The diffusion solver's share of the proteins stage, summed over the steps.
+  struct DiffusionStats {
+    double seconds = 0;  // in the conjugate-gradient solves (operator update excluded)
+    double update_seconds = 0;  // rebuilding the operator's weights and measures
+    double bytes = 0;    // the solves' memory traffic (diffusion::StepReport::bytes)
+    int64_t solves = 0, iterations = 0;
+  };
+  const DiffusionStats& diffusion_stats() const { return diffusion_stats_; }
   // Last computed field values per cell slot ([field][slot]).
   const std::vector<std::vector<double>>& fields() const { return field_; }
 
@@ -87,17 +106,26 @@ class Simulation {
   bool stage_physics();
   bool stage_mesh();
   bool fail(const char* stage, const std::string& msg, int64_t cell_slot = -1);
-  bool diffuse();
-  // Live cells as compact indices 0..n-1 (for the diffusion and physics
-  // libraries, which take dense arrays), with edges and triangles in them.
-  void compact();
+  // Rebuilds adj_ (the compact cells, triangles, edges, neighbour CSR) from the complex.
+  void rebuild_adjacency();
+  // Barycentric dual measure of every cell slot into out (no allocation once warm).
+  void accumulate_cell_volumes(std::vector<double>& out) const;
+  // Delaunay-ward flips (spec §5 step 6) of the edges whose opposite angles sum to more than
+  // pi: every edge is tested on the compact arrays, only offending ones are flipped, and the
+  // outer edges of each flipped quadrilateral are tested again, for at most max_passes rounds.
+  int balance_mesh(int max_passes);
 
+  std::unique_ptr<ThreadPool> pool_;
+  Adjacency adj_;
+  // Set by every topological operation of the step (division, death, flips): the
+  // adjacency must be rebuilt before it is used again.
+  bool topology_changed_ = true;
+  diffusion::Operator operator_;
   std::vector<double> before_physics_;  // positions (dim per slot) before the physics stage
-  std::vector<CellIndex> live_;
-  std::vector<int32_t> compact_of_;
-  std::vector<std::array<int32_t, 3>> triangles_;
-  std::vector<std::array<int32_t, 2>> edges_;
-  std::vector<std::array<int32_t, 2>> boundary_edges_;
+  // Compact (live-cell) scratch arrays for the diffusion and physics libraries.
+  std::vector<double> cx_, cy_, cvx_, cvy_, cmass_, cradius_, cfx_, cfy_, cvalue_;
+  std::vector<std::pair<CellId, CellIndex>> acting_;  // cells that die or divide, by id
+  std::vector<std::array<CellIndex, 2>> flip_work_, flip_next_;
   collision::Detector collider_;
   diffusion::Diffuser diffuser_;
   physics::Physics<2> physics2_;
@@ -109,10 +137,10 @@ class Simulation {
   double time_ = 0;
   SimError error_;
   StageTimes times_;
+  DiffusionStats diffusion_stats_;
 
   // Kernel inputs (snapshots) and outputs, sized to the cell slots.
-  struct Buffers;
-  std::vector<double> x_, y_, z_, volume_;
+  std::vector<double> x_, y_, z_, volume_, radius_;
   std::vector<uint8_t> boundary_;
   std::vector<uint64_t> ids_;
   std::vector<int32_t> nbr_begin_, nbr_index_;
@@ -121,6 +149,9 @@ class Simulation {
   std::vector<double> growth_, move_[3], divdir_[3];
   std::vector<uint8_t> die_, divide_;
   std::vector<int32_t> become_;
+  std::vector<const double*> in_protein_, in_state_, in_gene_;
+  std::vector<double*> out_gene_, out_rate_, out_field_, out_state_, out_protein_;
+  std::vector<uint8_t*> out_state_set_, out_protein_set_;
 };
 
 }  // namespace sds

@@ -10,6 +10,7 @@
 #include <random>
 #include <string>
 #include <unistd.h>
+#include <utility>
 #include <vector>
 
 #include "driver/driver.h"
@@ -70,6 +71,7 @@ Prepared prepare(const std::string& path) {
 int main(int argc, char** argv) {
   double budget = argc > 1 ? std::atof(argv[1]) : 2.0;  // seconds per measurement
   int64_t max_cells = argc > 2 ? std::atoll(argv[2]) : 1000000;
+  int threads = argc > 3 ? std::atoi(argv[3]) : 2;
   std::string root = SDS_SOURCE_DIR;
   struct Case { const char* name; std::string path; };
   std::vector<Case> cases = {{"segmentation (no divisions)", root + "/examples/segmentation.genome"},
@@ -82,9 +84,16 @@ int main(int argc, char** argv) {
   }
   double bw = triad_gbps();
   std::printf("memory bandwidth (STREAM triad): %.1f GB/s\n", bw);
-  std::printf("%-28s %9s %7s %12s %9s %8s %8s %8s %8s %8s %8s %8s\n", "genome", "cells", "steps", "cell-steps/s",
-              "B/cell", "kernel%", "protein%", "growth%", "action%", "physic%", "mesh%", "diff ns");
-  std::string json = "{\"bench\":\"step\",\"bandwidth_gbps\":" + std::to_string(bw) + ",\"results\":[";
+  std::printf("threads: %d; diff: the diffusion solver's memory traffic (bytes counted per pass, see diffusion.h) "
+              "per second, and as a fraction of the triad bandwidth; it/solve: CG iterations per protein solve\n",
+              threads);
+  std::printf("%-28s %9s %7s %12s %9s %9s %8s %8s %8s %8s %8s %8s %8s %7s %7s\n", "genome", "cells", "steps",
+              "cell-steps/s", "ns/cell", "B/cell", "kernel%", "protein%", "growth%", "action%", "physic%", "mesh%",
+              "diffGB/s", "of bw", "it/solve");
+  std::string json = "{\"bench\":\"step\",\"threads\":" + std::to_string(threads) +
+                     ",\"bandwidth_gbps\":" + std::to_string(bw) + ",\"results\":[";
+  std::vector<std::pair<int64_t, double>> seg_cost;
+  int failures = 0;  // segmentation: cells, ns per cell-step
   bool first = true;
   for (const Case& c : cases) {
     Prepared p = prepare(c.path);
@@ -101,18 +110,26 @@ int main(int argc, char** argv) {
       SdsKernelFn fn = ck->fn;
       spec.kernel = [fn](const SdsCells* a, const SdsGlobals* g, const SdsOutputs* o, int64_t b, int64_t e) { fn(a, g, o, b, e); };
       spec.max_cells = 100 * n;
-      Simulation sim(spec, std::move(*org), 2);
-      int64_t cells0 = static_cast<int64_t>(sim.organism().complex.cell_count());
+      Simulation sim(spec, std::move(*org), threads);
+      const Simulation& view = sim;  // const reads: no connectivity rebuild
+      int64_t cells0 = static_cast<int64_t>(view.organism().complex.cell_count());
       if (!sim.step()) { std::fprintf(stderr, "step failed: %s\n", sim.error().message.c_str()); return 1; }
       double bytes_per_cell = (rss_bytes() - rss0) / static_cast<double>(cells0);
       StageTimes before = sim.times();
+      Simulation::DiffusionStats diff0 = sim.diffusion_stats();
       int64_t steps = 0, cell_steps = 0;
       auto t0 = Clock::now();
       while (seconds_since(t0) < budget || steps < 2) {
-        cell_steps += static_cast<int64_t>(sim.organism().complex.cell_count());
-        if (!sim.step()) { std::fprintf(stderr, "step failed: %s\n", sim.error().message.c_str()); return 1; }
+        cell_steps += static_cast<int64_t>(view.organism().complex.cell_count());
+        if (!sim.step()) {  // reported, and the measurement covers the steps done
+          std::printf("  (%s: the run stopped at step %lld: %s)\n", c.name, static_cast<long long>(sim.steps_done()),
+                      sim.error().message.c_str());
+          failures += 1;
+          break;
+        }
         ++steps;
       }
+      if (steps == 0) continue;
       double total = seconds_since(t0);
       double stage[StageTimes::kStages], sum = 0;
       for (int s = 0; s < StageTimes::kStages; ++s) {
@@ -120,23 +137,44 @@ int main(int argc, char** argv) {
         sum += stage[s];
       }
       double rate = static_cast<double>(cell_steps) / total;
-      double diff_ns = 1e9 * stage[1] / static_cast<double>(cell_steps);
-      std::printf("%-28s %9lld %7lld %12.4g %9.0f %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %8.1f\n", c.name,
-                  static_cast<long long>(cells0), static_cast<long long>(steps), rate, bytes_per_cell,
-                  100 * stage[0] / sum, 100 * stage[1] / sum, 100 * stage[2] / sum, 100 * stage[3] / sum,
-                  100 * stage[4] / sum, 100 * stage[5] / sum, diff_ns);
-      char buf[600];
+      double ns_per_cell = 1e9 / rate;
+      const Simulation::DiffusionStats& diff1 = sim.diffusion_stats();
+      double diff_s = diff1.seconds - diff0.seconds, diff_bytes = diff1.bytes - diff0.bytes;
+      double diff_gbps = diff_s > 0 ? diff_bytes / diff_s / 1e9 : 0;
+      int64_t solves = diff1.solves - diff0.solves;
+      double it_per_solve = solves ? static_cast<double>(diff1.iterations - diff0.iterations) / static_cast<double>(solves) : 0;
+      if (c.path.find("segmentation") != std::string::npos) seg_cost.push_back({cells0, ns_per_cell});
+      std::printf("%-28s %9lld %7lld %12.4g %9.1f %9.0f %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %8.2f %6.0f%% %7.1f\n",
+                  c.name, static_cast<long long>(cells0), static_cast<long long>(steps), rate, ns_per_cell,
+                  bytes_per_cell, 100 * stage[0] / sum, 100 * stage[1] / sum, 100 * stage[2] / sum,
+                  100 * stage[3] / sum, 100 * stage[4] / sum, 100 * stage[5] / sum, diff_gbps, 100 * diff_gbps / bw,
+                  it_per_solve);
+      std::fflush(stdout);
+      char buf[900];
       std::snprintf(buf, sizeof buf,
                     "%s{\"genome\":\"%s\",\"cells\":%lld,\"final_cells\":%zu,\"steps\":%lld,\"cell_steps_per_s\":%.6g,"
-                    "\"bytes_per_cell\":%.0f,\"stage_seconds\":{\"kernel\":%.4g,\"proteins\":%.4g,\"growth\":%.4g,"
-                    "\"actions\":%.4g,\"physics\":%.4g,\"mesh\":%.4g}}",
-                    first ? "" : ",", c.name, static_cast<long long>(cells0), sim.organism().complex.cell_count(),
-                    static_cast<long long>(steps), rate, bytes_per_cell, stage[0], stage[1], stage[2], stage[3],
-                    stage[4], stage[5]);
+                    "\"ns_per_cell_step\":%.4g,\"bytes_per_cell\":%.0f,\"stage_seconds\":{\"kernel\":%.4g,\"proteins\":%.4g,"
+                    "\"growth\":%.4g,\"actions\":%.4g,\"physics\":%.4g,\"mesh\":%.4g},\"diffusion\":{\"solve_seconds\":%.4g,"
+                    "\"update_seconds\":%.4g,\"bytes\":%.6g,\"gbps\":%.4g,\"fraction_of_bandwidth\":%.4g,"
+                    "\"iterations_per_solve\":%.3g}}",
+                    first ? "" : ",", c.name, static_cast<long long>(cells0), view.organism().complex.cell_count(),
+                    static_cast<long long>(steps), rate, ns_per_cell, bytes_per_cell, stage[0], stage[1], stage[2],
+                    stage[3], stage[4], stage[5], diff_s, diff1.update_seconds - diff0.update_seconds, diff_bytes,
+                    diff_gbps, diff_gbps / bw, it_per_solve);
       json += buf;
       first = false;
     }
   }
+  // Scaling: per-cell cost at the largest size against 10^4 cells (segmentation).
+  double ratio = 0;
+  for (const auto& [cells, ns] : seg_cost)
+    if (cells >= 5000 && cells < 50000)
+      for (const auto& [big, big_ns] : seg_cost)
+        if (big == seg_cost.back().first && big > cells) ratio = big_ns / ns;
+  if (ratio > 0)
+    std::printf("per-cell cost at %lld cells / at ~10^4 cells (segmentation): %.2f\n",
+                static_cast<long long>(seg_cost.back().first), ratio);
+  json += "],\"scaling_ratio\":" + std::to_string(ratio) + ",\"failed_runs\":" + std::to_string(failures);
   // Divisions per second: internal divisions in random directions on a 10^5-cell disk.
   {
     Complex k = mesh::disk_embryo(182, 1.0, 0.0, 1);
@@ -156,8 +194,8 @@ int main(int argc, char** argv) {
     double s = seconds_since(t);
     std::printf("divisions: %d of %d in %.3f s = %.4g divisions/s (on a %zu-cell disk)\n", done, tried, s, done / s,
                 k.cell_count());
-    json += "],\"divisions_per_s\":" + std::to_string(done / s) + "}";
+    json += ",\"divisions_per_s\":" + std::to_string(done / s) + "}";
   }
   std::printf("%s\n", json.c_str());
-  return 0;
+  return failures ? 3 : 0;
 }

@@ -1,0 +1,76 @@
+#include "sim/adjacency.h"
+
+#include <algorithm>
+
+namespace sds {
+
+void Adjacency::build(const Complex& k) {
+  const std::size_t slots = k.cell_slots();
+  live.clear();
+  compact_of.assign(slots, -1);
+  for (CellIndex c = 0; c < slots; ++c)
+    if (k.alive(c)) {
+      compact_of[c] = static_cast<std::int32_t>(live.size());
+      live.push_back(c);
+    }
+  triangles.clear();
+  for (SimplexIndex s = 0; s < k.simplex_slots(); ++s) {
+    if (!k.simplex_alive(s)) continue;
+    const Simplex& t = k.simplex(s);
+    triangles.push_back({compact_of[t[0]], compact_of[t[1]], compact_of[t[2]]});
+  }
+  const std::size_t n = live.size();
+  row_start.resize(n + 1);
+  neighbour.clear();
+  edges.clear();
+  opposite.clear();
+  boundary_edges.clear();
+  on_boundary.assign(n, 0);
+  max_valence = 0;
+  row_start[0] = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const CellIndex c = live[i];
+    scratch_.clear();
+    // Triangle (c, u, w) counter-clockwise: edge c->u has w on its left; edge c->w has u on
+    // its right (the triangle runs w -> c there).
+    auto note = [&](std::int32_t cell, std::int32_t left, std::int32_t right) {
+      for (Near& m : scratch_)
+        if (m.cell == cell) {
+          if (left >= 0) m.left = left;
+          if (right >= 0) m.right = right;
+          return;
+        }
+      scratch_.push_back({cell, left, right});
+    };
+    for (SimplexIndex s : k.incident(c)) {
+      const Simplex& t = k.simplex(s);
+      const int j = t[0] == c ? 0 : t[1] == c ? 1 : 2;
+      const std::int32_t u = compact_of[t[static_cast<std::size_t>((j + 1) % 3)]];
+      const std::int32_t w = compact_of[t[static_cast<std::size_t>((j + 2) % 3)]];
+      note(u, w, -1);
+      note(w, -1, u);
+    }
+    // Insertion sort by neighbour: a handful of entries.
+    for (std::size_t a = 1; a < scratch_.size(); ++a) {
+      const Near m = scratch_[a];
+      std::size_t b = a;
+      for (; b > 0 && scratch_[b - 1].cell > m.cell; --b) scratch_[b] = scratch_[b - 1];
+      scratch_[b] = m;
+    }
+    const auto self = static_cast<std::int32_t>(i);
+    for (const Near& m : scratch_) {
+      neighbour.push_back(m.cell);
+      const bool border = m.left < 0 || m.right < 0;
+      if (border) on_boundary[i] = 1;
+      if (m.cell > self) {
+        edges.push_back({self, m.cell});
+        opposite.push_back({m.left, m.right});
+        if (border) boundary_edges.push_back({self, m.cell});
+      }
+    }
+    row_start[i + 1] = static_cast<std::int32_t>(neighbour.size());
+    max_valence = std::max(max_valence, static_cast<int>(scratch_.size()));
+  }
+}
+
+}  // namespace sds

@@ -1,0 +1,64 @@
+#include "sim/thread_pool.h"
+
+namespace sds {
+
+ThreadPool::ThreadPool(int threads) {
+  for (int t = 1; t < threads; ++t)
+    workers_.emplace_back([this] {
+      std::uint64_t seen = 0;
+      work(seen);
+    });
+}
+
+ThreadPool::~ThreadPool() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+    generation_.fetch_add(1);
+  }
+  wake_.notify_all();
+  for (std::thread& t : workers_) t.join();
+}
+
+void ThreadPool::take_chunks() {
+  for (std::size_t c = next_.fetch_add(1); c < chunks_; c = next_.fetch_add(1)) (*body_)(c);
+}
+
+void ThreadPool::work(std::uint64_t& seen) {
+  for (;;) {
+    // A short spin first: the step runs many short sections back to back.
+    for (int spin = 0; spin < 4000 && generation_.load(std::memory_order_acquire) == seen; ++spin)
+      std::this_thread::yield();
+    std::unique_lock<std::mutex> lock(mutex_);
+    wake_.wait(lock, [&] { return generation_.load() != seen; });
+    seen = generation_.load();
+    if (stop_) return;
+    lock.unlock();
+    take_chunks();
+    if (busy_.fetch_sub(1) == 1) {
+      std::lock_guard<std::mutex> done_lock(mutex_);
+      done_.notify_one();
+    }
+  }
+}
+
+void ThreadPool::run(std::size_t chunks, const std::function<void(std::size_t)>& body) {
+  if (workers_.empty() || chunks <= 1) {
+    for (std::size_t c = 0; c < chunks; ++c) body(c);
+    return;
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    body_ = &body;
+    chunks_ = chunks;
+    next_.store(0);
+    busy_.store(static_cast<int>(workers_.size()));
+    generation_.fetch_add(1, std::memory_order_release);
+  }
+  wake_.notify_all();
+  take_chunks();
+  std::unique_lock<std::mutex> lock(mutex_);
+  done_.wait(lock, [&] { return busy_.load() == 0; });
+}
+
+}  // namespace sds

@@ -146,10 +146,15 @@ int run_doc(const std::string& name, const Common& opts) {
   sds::DriverOptions o = driver_options(opts);
   sds::ModuleLookup found = sds::find_module(name, o.paths);
   if (found.path.empty()) {
-    std::string s = sds::closest_name(name, sds::available_modules(o.paths));
+    std::vector<std::string> known = sds::available_modules(o.paths);
+    std::string s = sds::closest_name(name, known);
     std::cerr << "sdsc doc: error: no module or genome file '" << name << "'"
               << (s.empty() ? "" : "; did you mean '" + s + "'?") << "\n";
     for (const std::string& t : found.tried) std::cerr << "  not found: " << t << "\n";
+    std::string inside;  // `sdsc doc std` lists the modules of std
+    for (const std::string& m : known)
+      if (m.rfind(name + ".", 0) == 0) inside += (inside.empty() ? "" : ", ") + m;
+    if (!inside.empty()) std::cerr << "  modules in '" << name << "': " << inside << "\n";
     return kGenomeErrors;
   }
   sds::Driver d(o);

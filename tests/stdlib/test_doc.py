@@ -8,7 +8,8 @@
 - a stdlib module by name, from another directory: std.segments shows its header, the
   band module's parameters with their defaults and comments; every stdlib module
   documents itself (exit 0, a header, each declared module listed).
-- errors: an unknown name exits 1 with a did-you-mean; a file with a syntax error exits 1
+- errors: an unknown name exits 1 with a did-you-mean; `sdsc doc std` lists std's
+  modules; a file with a syntax error exits 1
   with the diagnostic; no argument exits 2.
 Usage: test_doc.py SDSC OUT_DIR"""
 import os, re, subprocess, sys
@@ -17,7 +18,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 from sdsrun import check  # noqa: E402
 
-sdsc, out = sys.argv[1], sys.argv[2]
+sdsc, out = os.path.abspath(sys.argv[1]), sys.argv[2]
 os.makedirs(out, exist_ok=True)
 
 
@@ -57,6 +58,9 @@ for name in sorted(f[:-7] for f in os.listdir(stdlib) if f.endswith(".genome")):
 
 r = doc("std.segmnts")
 check(r.returncode == 1 and "did you mean 'std.segments'?" in r.stderr, "a misspelt module: exit 1 and a suggestion")
+r = doc("std")
+check(r.returncode == 1 and re.search(r"modules in 'std': .*std\.gradient.*std\.segments", r.stderr) is not None,
+      "a namespace: exit 1, listing its modules")
 r = doc("no_such_file.genome")
 check(r.returncode == 1 and "no_such_file.genome" in r.stderr, "a missing file: exit 1")
 bad = os.path.join(out, "bad.genome")

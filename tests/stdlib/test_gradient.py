@@ -12,7 +12,7 @@ import math, os, sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import sdsrun  # noqa: E402
 
-sdsc, out = sys.argv[1], sys.argv[2]
+sdsc, out = os.path.abspath(sys.argv[1]), sys.argv[2]
 genome = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples", "gradient.genome")
 SOURCE_END = -13  # the example's default source_end: cells with x < -13 hold the morphogen
 

@@ -15,7 +15,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import sdsrun  # noqa: E402
 
-sdsc, out = sys.argv[1], sys.argv[2]
+sdsc, out = os.path.abspath(sys.argv[1]), sys.argv[2]
 example = os.path.join(HERE, "..", "..", "examples", "segmentation.genome")
 FAST = ["--every", "2000", "--format", "vtu"]
 

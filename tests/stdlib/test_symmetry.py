@@ -11,7 +11,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import sdsrun  # noqa: E402
 
-sdsc, out = sys.argv[1], sys.argv[2]
+sdsc, out = os.path.abspath(sys.argv[1]), sys.argv[2]
 genome = os.path.join(HERE, "..", "..", "examples", "symmetry.genome")
 for n in (5, 8):
     f, wall = sdsrun.run(sdsc, genome, os.path.join(out, "N%d" % n), "--set", "petals=%d" % n,

@@ -79,7 +79,7 @@ def structure_peak(f, values, kmax=4.0, dk=0.02, directions=24):
     return best[1]
 
 
-sdsc, out = sys.argv[1], sys.argv[2]
+sdsc, out = os.path.abspath(sys.argv[1]), sys.argv[2]
 genome = os.path.join(HERE, "..", "..", "examples", "turing.genome")
 base = dict(Da=0.15, Dh=4.5, mu=1, nu=2, rho=1, rho_h=22.2, sigma=0.01)
 for name, p in (("defaults", base), ("short", dict(base, Da=0.075, Dh=2.25))):

@@ -104,7 +104,7 @@ catch_discover_tests(sds_runtime_tests PROPERTIES LABELS runtime)
 # --- simulation tests: diffusion and physics on small structured meshes ---
 file(GLOB SDS_SIM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
 add_executable(sds_sim_tests ${SDS_SIM_TEST_SOURCES})
-target_link_libraries(sds_sim_tests PRIVATE sds_diffusion sds_physics Catch2::Catch2)
+target_link_libraries(sds_sim_tests PRIVATE sds_sim sds_mesh Catch2::Catch2)
 catch_discover_tests(sds_sim_tests PROPERTIES LABELS sim)
 
 # --- io tests: output writers (VTU/PVD/SVG/PNG/CSV) parsed back; atomic writes under failure ---

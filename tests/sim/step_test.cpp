@@ -1,0 +1,226 @@
+// The step's machinery (issue 4): the compact connectivity agrees with the complex, the
+// chunked solver and the whole step give the same bits for any thread count, and skipping
+// connectivity rebuilds when nothing changed is invisible in the results.
+#include <catch2/catch.hpp>
+
+#include "diffusion/diffusion.h"
+#include "mesh/embryo.h"
+#include "meshes.h"
+#include "sim/adjacency.h"
+#include "sim/simulation.h"
+#include "sim/thread_pool.h"
+#include "topology/topology2d.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <thread>
+
+using namespace sds;
+
+namespace {
+
+// Runs the chunks on two threads, the second half first: any dependence of a result on the
+// order or the thread that runs a chunk shows.
+class ReversedRunner final : public ChunkRunner {
+ public:
+  void run(std::size_t chunks, const std::function<void(std::size_t)>& body) override {
+    std::thread other([&] {
+      for (std::size_t c = chunks; c-- > chunks / 2;) body(c);
+    });
+    for (std::size_t c = chunks / 2; c-- > 0;) body(c);
+    other.join();
+  }
+};
+
+// A disk with random divisions and deaths: recycled slots, boundary and interior changes.
+Complex scrambled_disk(std::uint64_t seed) {
+  Complex k = mesh::disk_embryo(9, 1.0, 0.2, seed);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> angle(0, 2 * M_PI);
+  for (int op = 0; op < 300; ++op) {
+    std::vector<CellIndex> cells = k.cells();
+    CellIndex c = cells[rng() % cells.size()];
+    if (rng() % 4 == 0 && k.cell_count() > 20) {
+      topo2d::kill(k, c);
+    } else {
+      const double a = angle(rng);
+      topo2d::divide(k, c, Eigen::Vector2d(std::cos(a), std::sin(a)));
+    }
+  }
+  REQUIRE(k.validate().empty());
+  return k;
+}
+
+double area2(const Complex& k, CellIndex a, CellIndex b, CellIndex c) {
+  const double* p = k.position_data(a);
+  const double* q = k.position_data(b);
+  const double* r = k.position_data(c);
+  return (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
+}
+
+}  // namespace
+
+TEST_CASE("Adjacency agrees with the complex: neighbours, boundary, edges and their opposite cells", "[sim][step]") {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const Complex k = scrambled_disk(seed);
+    Adjacency adj;
+    adj.build(k);
+    REQUIRE(adj.live == k.cells());
+    REQUIRE(adj.triangles.size() == k.simplex_count());
+    std::size_t boundary_edges = 0;
+    for (std::size_t i = 0; i < adj.cells(); ++i) {
+      const CellIndex c = adj.live[i];
+      REQUIRE(adj.compact_of[c] == static_cast<std::int32_t>(i));
+      std::vector<CellIndex> mine;
+      for (std::int32_t e = adj.row_start[i]; e < adj.row_start[i + 1]; ++e) mine.push_back(adj.live[adj.neighbour[e]]);
+      REQUIRE(mine == k.neighbours(c));
+      REQUIRE(static_cast<bool>(adj.on_boundary[i]) == k.on_boundary(c));
+    }
+    REQUIRE(std::is_sorted(adj.edges.begin(), adj.edges.end()));
+    REQUIRE(adj.edges.size() == adj.neighbour.size() / 2);
+    for (std::size_t e = 0; e < adj.edges.size(); ++e) {
+      const auto [a, b] = adj.edges[e];
+      REQUIRE(a < b);
+      const auto [c, d] = adj.opposite[e];
+      REQUIRE((c >= 0 || d >= 0));
+      const CellIndex sa = adj.live[a], sb = adj.live[b];
+      if (c >= 0) CHECK(area2(k, sa, sb, adj.live[c]) > 0);  // (a, b, c) counter-clockwise
+      if (d >= 0) CHECK(area2(k, sb, sa, adj.live[d]) > 0);  // (b, a, d) counter-clockwise
+      if (c < 0 || d < 0) {
+        REQUIRE(boundary_edges < adj.boundary_edges.size());
+        CHECK(adj.boundary_edges[boundary_edges++] == adj.edges[e]);
+      }
+    }
+    CHECK(boundary_edges == adj.boundary_edges.size());
+    CHECK(boundary_edges > 0);
+  }
+}
+
+TEST_CASE("The diffusion solve gives the same bits whatever runs its chunks", "[sim][step][diffusion]") {
+  const test::Mesh2 m = test::grid(120, 90, 1.0, 0.25, 4, true);  // 10800 cells: three chunks
+  const diffusion::Operator op = diffusion::build_operator_2d(m.x, m.y, m.triangles);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<double> start(static_cast<std::size_t>(op.cells));
+  for (double& v : start) v = u(rng);
+  for (double d : {0.1, 10.0}) {
+    diffusion::Diffuser serial, reversed, pooled;
+    ReversedRunner backwards;
+    ThreadPool pool(3);
+    reversed.runner = &backwards;
+    pooled.runner = &pool;
+    std::vector<double> a = start, b = start, c = start;
+    diffusion::StepReport ra, rb, rc;
+    for (int step = 0; step < 3; ++step) {
+      ra = serial.step(op, a, {}, {d, 0.05}, 0.5);
+      rb = reversed.step(op, b, {}, {d, 0.05}, 0.5);
+      rc = pooled.step(op, c, {}, {d, 0.05}, 0.5);
+    }
+    CHECK(ra.iterations > 1);
+    CHECK(ra.iterations == rb.iterations);
+    CHECK(ra.iterations == rc.iterations);
+    CHECK(a == b);
+    CHECK(a == c);
+  }
+}
+
+TEST_CASE("update_operator_2d on a kept CSR equals a fresh build", "[sim][step][diffusion]") {
+  test::Mesh2 m = test::grid(20, 15, 1.0, 0.2, 5);
+  diffusion::Operator kept = diffusion::build_operator_2d(m.x, m.y, m.triangles);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-0.1, 0.1);
+  for (int round = 0; round < 3; ++round) {
+    for (std::size_t i = 0; i < m.x.size(); ++i) {
+      m.x[i] += u(rng);
+      m.y[i] += u(rng);
+    }
+    diffusion::update_operator_2d(m.x, m.y, m.triangles, kept);
+    const diffusion::Operator fresh = diffusion::build_operator_2d(m.x, m.y, m.triangles);
+    CHECK(kept.row_start == fresh.row_start);
+    CHECK(kept.neighbour == fresh.neighbour);
+    CHECK(kept.weight == fresh.weight);
+    CHECK(kept.volume == fresh.volume);
+    CHECK(kept.clamped_edges == fresh.clamped_edges);
+  }
+}
+
+namespace {
+
+// A hand-written kernel (the ABI without the compiler): protein 0 is produced on the left
+// and read by neighbours; cells grow where it is present, divide when large (along x, or
+// without a direction), a few die, and cells on the boundary push outwards.
+void test_kernel(const SdsCells* c, const SdsGlobals* g, const SdsOutputs* o, int64_t begin, int64_t end) {
+  for (int64_t i = begin; i < end; ++i) {
+    double around = 0;
+    for (int32_t e = c->nbr_begin[i]; e < c->nbr_begin[i + 1]; ++e) around += c->protein[0][c->nbr_index[e]];
+    const int32_t valence = c->nbr_begin[i + 1] - c->nbr_begin[i];
+    const double mean = valence ? around / valence : 0.0;
+    const uint64_t h = sds_mix64(c->id[i] ^ (g->step * 0x9e3779b97f4a7c15ULL) ^ g->seed);
+    const double rnd = static_cast<double>(h >> 11) * 0x1.0p-53;
+    o->gene_activity[0][i] = mean;
+    o->protein_rate[0][i] = c->x[i] < -3 ? 1.0 : -0.1 * c->protein[0][i];
+    o->growth[i] = 0.2 * mean;
+    o->move_x[i] = c->on_boundary[i] ? 0.02 * c->x[i] : 0.0;
+    o->move_y[i] = c->on_boundary[i] ? 0.02 * c->y[i] : 0.0;
+    o->move_z[i] = 0;
+    o->divide[i] = c->radius[i] > 0.55;
+    o->divide_x[i] = rnd < 0.5 ? 1.0 : 0.0;
+    o->divide_y[i] = 0;
+    o->divide_z[i] = 0;
+    o->die[i] = rnd > 0.999;
+    o->become[i] = -1;
+    o->state_value[0][i] = c->volume[i];
+    o->state_set[0][i] = 1;
+    o->protein_value[0][i] = 0;
+    o->protein_set[0][i] = 0;
+  }
+}
+
+GenomeSpec test_genome() {
+  GenomeSpec g;
+  g.dt = 0.02;
+  g.seed = 11;
+  g.proteins = {{"A", 0.3, 0.02}};
+  g.states = {"vol"};
+  g.genes = {"g"};
+  g.kernel = test_kernel;
+  return g;
+}
+
+Organism test_organism() {
+  Organism o(mesh::disk_embryo(12, 1.0, 0.1, 5));
+  o.resize(1, 1, 1);
+  for (CellIndex c : o.complex.cells()) {
+    o.protein[0][c] = o.complex.position_data(c)[0] < -3 ? 1.0 : 0.0;
+    o.mass[c] = cell_mass(2, o.complex.radius(c));
+  }
+  return o;
+}
+
+uint64_t run(int threads, int steps, bool rebuild_every_step) {
+  Simulation sim(test_genome(), test_organism(), threads);
+  for (int s = 0; s < steps; ++s) {
+    if (rebuild_every_step) (void)sim.organism();  // mutable access: the connectivity is rebuilt
+    const bool ok = sim.step();
+    INFO("step " << s << ": " << sim.error().stage << ": " << sim.error().message);
+    REQUIRE(ok);
+  }
+  REQUIRE(sim.organism().complex.validate().empty());
+  return sim.state_hash();
+}
+
+}  // namespace
+
+TEST_CASE("The step is bit-identical for any thread count and with connectivity rebuilt every step", "[sim][step]") {
+  const int steps = 60;
+  const uint64_t one = run(1, steps, false);
+  CHECK(run(2, steps, false) == one);
+  CHECK(run(3, steps, false) == one);
+  CHECK(run(1, steps, true) == one);
+  // ... and the organism did change its topology on the way (divisions), so the check has teeth.
+  Simulation sim(test_genome(), test_organism(), 1);
+  const std::size_t before = sim.organism().complex.cell_count();
+  for (int s = 0; s < steps; ++s) REQUIRE(sim.step());
+  CHECK(sim.organism().complex.cell_count() != before);
+}

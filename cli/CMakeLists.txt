@@ -6,7 +6,12 @@ target_link_libraries(sds_app PUBLIC sds_driver sds_sim sds_mesh sds_io)
 
 add_executable(sdsc sdsc.cpp)
 target_link_libraries(sdsc PRIVATE sds_app CLI11::CLI11)
+# The installed sdsc finds the installed stdlib relative to its own directory, so an
+# install prefix can move (cmake --install --prefix P) and custom BINDIR/DATADIR still agree.
+file(RELATIVE_PATH SDS_STDLIB_FROM_BIN ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}
+     ${CMAKE_INSTALL_PREFIX}/${SDS_STDLIB_INSTALL_DIR})
 target_compile_definitions(sdsc PRIVATE
   SDS_VERSION="${PROJECT_VERSION}"
+  SDS_STDLIB_FROM_BIN="${SDS_STDLIB_FROM_BIN}"
   SDS_SOURCE_STDLIB_DIR="${PROJECT_SOURCE_DIR}/stdlib")
 install(TARGETS sdsc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -24,6 +24,9 @@
 #ifndef SDS_VERSION
 #define SDS_VERSION "0.0.0"
 #endif
+#ifndef SDS_STDLIB_FROM_BIN  // the install layout's path from bin/ to the stdlib
+#define SDS_STDLIB_FROM_BIN "../share/sds/stdlib"
+#endif
 
 namespace fs = std::filesystem;
 
@@ -57,7 +60,7 @@ std::vector<std::string> stdlib_dirs() {
   std::error_code ec;
   fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
-    fs::path installed = exe.parent_path().parent_path() / "share" / "sds" / "stdlib";
+    fs::path installed = (exe.parent_path() / SDS_STDLIB_FROM_BIN).lexically_normal();
     if (fs::is_directory(installed, ec)) dirs.push_back(installed.string());
   }
 #ifdef SDS_SOURCE_STDLIB_DIR

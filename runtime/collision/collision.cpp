@@ -1,6 +1,7 @@
 // Collision detection (Teschner et al. 2003 spatial hashing) and penetration-depth response
 // (Heidelberger et al. 2004, simplified for 2D); see collision.h.
 #include "collision/collision.h"
+#include "collision/table_size.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,17 +12,6 @@ namespace sds::collision {
 namespace {
 
 constexpr std::int64_t kNoCell = std::numeric_limits<std::int64_t>::min();
-
-// Table sizes: primes roughly doubling (Teschner et al.: a prime table size spreads the hash).
-constexpr std::size_t kPrimes[] = {1031,    2053,    4099,     8209,     16411,    32771,
-                                   65537,   131101,  262147,   524309,   1048583,  2097169,
-                                   4194319, 8388617, 16777259, 33554467, 67108879, 134217757};
-
-std::size_t table_size_for(std::size_t items) {
-  for (std::size_t p : kPrimes)
-    if (p >= 2 * items) return p;
-  return kPrimes[std::size(kPrimes) - 1];
-}
 
 // Closest point of segment ab to p: parameter t in [0, 1] and the squared distance.
 inline double segment_closest(double px, double py, double ax, double ay, double bx, double by, double& t) {
@@ -124,7 +114,7 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
   stats_.cell_size = h_;
 
   // --- hash the boundary vertices (counting sort into buckets: offsets + items) ---
-  table_size_ = table_size_for(nb);
+  table_size_ = hash_table_size(nb);
   stats_.table_size = table_size_;
   cell_i_.assign(n, kNoCell);
   cell_j_.assign(n, kNoCell);

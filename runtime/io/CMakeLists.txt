@@ -11,3 +11,5 @@ add_library(sds_io
 target_include_directories(sds_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_compile_features(sds_io PUBLIC cxx_std_20)
 target_link_libraries(sds_io PRIVATE PkgConfig::SDS_CAIRO)
+# 3D surface frames (io/surface_frame.h): PLY, OBJ and the rasterised PNG preview.
+target_sources(sds_io PRIVATE surface_frame.cpp ply.cpp obj.cpp surface_png.cpp)

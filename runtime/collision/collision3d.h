@@ -1,0 +1,179 @@
+// Collision detection and response in 3D (spec §5 step 5): a cell inside a tetrahedron of
+// another part of the organism is pushed back out. Plain arrays in, no Complex.
+//
+// Detection is Teschner et al. 2003 ("Optimized spatial hashing for collision detection of
+// deformable objects"): every cell is hashed into its integer grid cell (size ~ the average
+// edge length), hash(i, j, k) = (i·73856093 xor j·19349663 xor k·83492791) mod table size, and
+// every tetrahedron looks up the grid cells its bounding box covers; a cell found there that
+// lies inside the tetrahedron and is not adjacent to it is a penetrating cell.
+//
+// Response is Heidelberger et al. 2004 ("Consistent penetration depth estimation for
+// deformable collision response"): for a penetrating cell with an edge to a cell outside,
+// the edge is intersected with the boundary surface; the depth is the distance-weighted mean
+// of (x_i − p)·n_i over those intersection points x_i with surface normals n_i, the
+// direction the weighted mean of the n_i. Deeper cells (no such edge) get depth and
+// direction propagated from already-known neighbours, breadth first. A cell reached by
+// neither (a part entirely inside another) is sent to its closest non-adjacent boundary
+// triangle. The push-back is shared with the penetrated tetrahedron's corners by barycentric
+// weight and inverse mass, so Σ m·x and Σ m·v are unchanged.
+//
+// Everything (table, connectivity, scratch) lives in the Detector3 and is reused: a warm
+// detector does not allocate unless the organism grew.
+#pragma once
+
+#include "surface/surface.h"
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace sds::collision {
+
+// The organism as plain arrays: n cells, tetrahedra in either orientation (positive is the
+// complex's invariant, but physics can invert one for a moment).
+struct Mesh3 {
+  std::span<const double> x, y, z;
+  std::span<const std::array<std::int32_t, 4>> tets;
+};
+
+// Which tetrahedra a cell v is never tested against.
+enum class Adjacency {
+  incident,  // the tetrahedra that have v as a corner
+  one_ring,  // also those with a corner that is an edge-neighbour of v (local folds are the
+             // mesh stage's business, as in 2D); the default
+};
+
+struct Params3 {
+  Adjacency adjacency = Adjacency::one_ring;
+  // Grid cell size = cell_factor · (root-mean-square edge length of the tetrahedra); Teschner
+  // et al. find the average edge length a good choice (the RMS is within a few per cent of it
+  // on reasonable meshes and needs no square root per edge).
+  double cell_factor = 1;
+  // A penetrating cell is pushed this far beyond its estimated depth (a small margin keeps
+  // it from landing exactly on the face and being found again).
+  double margin = 1e-2;  // in units of the grid cell size
+};
+
+// One penetrating cell: `vertex` inside tetrahedron `tet` (of those that contain it, the
+// first by sorted corners) with barycentric coordinates `weights` of its corners. Moving the vertex by
+// depth·(nx, ny, nz) relative to the tetrahedron resolves the penetration: depth is the
+// Heidelberger estimate, at least the distance along the direction to leave the penetrated
+// tetrahedron, plus the margin.
+struct Contact3 {
+  std::int32_t vertex = -1;
+  std::int32_t tet = -1;
+  std::array<std::int32_t, 4> corners{-1, -1, -1, -1};  // the tetrahedron's cells
+  std::array<double, 4> weights{};                       // barycentric, of the corners
+  double nx = 0, ny = 0, nz = 0;  // unit direction out of the penetrated part
+  double depth = 0;
+  // How depth and direction were found: 0 the cell's own edges crossed the surface,
+  // k > 0 propagated over k edges, -1 the closest boundary triangle (nothing to propagate from).
+  int hops = 0;
+  friend bool operator==(const Contact3&, const Contact3&) = default;
+};
+
+struct Stats3 {
+  std::size_t cells = 0, tets = 0, boundary_triangles = 0;
+  std::size_t table_size = 0;
+  double cell_size = 0;
+  std::size_t candidate_tests = 0;  // point-in-tetrahedron tests done
+  std::size_t penetrating = 0;
+  std::size_t closest_triangle_fallbacks = 0;
+  bool invalid_mesh = false;  // a face in three or more tetrahedra: no surface, no contacts
+};
+
+class Detector3 {
+ public:
+  // Finds every penetrating cell; contacts sorted by vertex, independent of the order of the
+  // tetrahedra (and of their corners, to rounding) and of the hash's iteration order.
+  const std::vector<Contact3>& detect(const Mesh3& mesh, const Params3& params = {});
+  // Only the detection part (Teschner): for each cell the non-adjacent tetrahedron
+  // containing it (of several, the first by sorted corners), or -1. Valid after detect() / find_penetrations().
+  const std::vector<std::int32_t>& find_penetrations(const Mesh3& mesh, const Params3& params = {});
+  const std::vector<std::int32_t>& penetrated() const { return inside_tet_; }
+  const std::vector<Contact3>& contacts() const { return contacts_; }
+  const Stats3& stats() const { return stats_; }
+
+ private:
+  void build_connectivity(const Mesh3& mesh);
+  void build_hash(const Mesh3& mesh, const Params3& params);
+  void build_boundary(const Mesh3& mesh);
+  bool adjacent(std::int32_t v, const std::array<std::int32_t, 4>& t, Adjacency adjacency) const;
+  bool adjacent_triangle(std::int32_t v, const std::array<std::int32_t, 3>& f) const;
+  void estimate_depths(const Mesh3& mesh, const Params3& params);
+  // The first non-adjacent boundary triangle segment pq crosses (parameter s), or -1;
+  // exits_only: only triangles crossed from inside to outside.
+  std::int32_t first_crossing(const Mesh3& mesh, std::int32_t v, const std::array<double, 3>& p,
+                              const std::array<double, 3>& q, bool exits_only, double& s) const;
+  std::int32_t floor_cell(double c) const {  // floor(c / h) without libm
+    const double q = c * inv_h_;
+    const std::int32_t f = static_cast<std::int32_t>(q);
+    return f - (static_cast<double>(f) > q);
+  }
+  void closest_boundary_triangle(const Mesh3& mesh, std::int32_t v);
+
+  // Connectivity (rebuilt each call): cell -> neighbours (CSR, sorted), boundary triangles
+  // oriented outward, triangles hashed by the grid cells their bounding boxes cover.
+  std::vector<std::int32_t> nbr_offset_, nbr_list_, nbr_cursor_;
+  std::vector<std::array<std::int32_t, 4>> face_keys_;  // boundary_faces' scratch
+  std::vector<surface::BoundaryFace> faces_;
+  std::vector<std::array<std::int32_t, 3>> boundary_;   // outward oriented
+  std::vector<std::uint32_t> tri_offset_, tri_items_, tri_cursor_;
+  // Spatial hash of the cells (counting sort into buckets).
+  struct Item {  // a hashed cell with its grid cell and position (a bucket scan reads nothing else)
+    std::int32_t i, j, k;
+    std::uint32_t v;
+    double x, y, z;
+  };
+  std::vector<std::int32_t> cell_i_, cell_j_, cell_k_;
+  std::vector<std::uint32_t> bucket_offset_, bucket_cursor_;
+  std::vector<Item> bucket_items_;
+  std::size_t table_size_ = 0;
+  double h_ = 1, inv_h_ = 1;
+  bool hashed_ = false;
+  // Per-cell results.
+  std::vector<std::int32_t> inside_tet_;
+  std::vector<std::int32_t> hops_;  // -2 not penetrating, -1 unknown yet, else hops
+  std::vector<double> depth_, dir_x_, dir_y_, dir_z_;
+  std::vector<std::int32_t> wave_, next_wave_;
+  std::vector<Contact3> contacts_;
+  Stats3 stats_;
+};
+
+struct ResponseParams3 {
+  double velocity_damping = 1;  // fraction of the approaching normal speed removed
+  double stiffness = 1;         // fraction of the depth corrected per application
+};
+
+// Applies the contacts in order (Gauss–Seidel). Each moves the vertex along its direction and
+// the penetrated tetrahedron's corners back by barycentric weight, all by inverse mass (empty
+// mass = unit masses), so Σ m·x and Σ m·v are unchanged; then removes the approaching part of
+// the relative velocity along the direction (velocities may be empty: positions only).
+void apply(std::span<const Contact3> contacts, std::array<std::span<double>, 3> position,
+           std::array<std::span<double>, 3> velocity, std::span<const double> mass,
+           const ResponseParams3& params = {});
+
+// Detect and apply until no cell penetrates (or max_iterations); returns the number of
+// iterations that found contacts. The mesh's positions are replaced by views of `position`.
+int resolve(Detector3& detector, const Mesh3& mesh, std::array<std::span<double>, 3> position,
+            std::array<std::span<double>, 3> velocity, std::span<const double> mass, const Params3& params = {},
+            const ResponseParams3& response = {}, int max_iterations = 8);
+
+// Point p inside or on tetrahedron abcd (either orientation; a degenerate one contains
+// nothing); on success the barycentric coordinates of p.
+bool in_tetrahedron(const std::array<double, 3>& p, const std::array<std::array<double, 3>, 4>& t,
+                    std::array<double, 4>& weights);
+
+// The Teschner hash of grid cell (i, j, k) in 32-bit unsigned arithmetic (products wrap),
+// brought into [0, table_size) without a division (~25 cycles, and this runs for every grid
+// cell of every tetrahedron's bounding box): a Fibonacci multiply spreads the bits, then
+// Lemire's multiply-shift scales to the table. Buckets fill as evenly as with the modulo.
+inline std::size_t hash_cell3(std::int32_t i, std::int32_t j, std::int32_t k, std::size_t table_size) {
+  const std::uint32_t h = (static_cast<std::uint32_t>(i) * 73856093u) ^ (static_cast<std::uint32_t>(j) * 19349663u) ^
+                          (static_cast<std::uint32_t>(k) * 83492791u);
+  const std::uint32_t mixed = h * 2654435769u;
+  return static_cast<std::size_t>((static_cast<std::uint64_t>(mixed) * table_size) >> 32);
+}
+
+}  // namespace sds::collision

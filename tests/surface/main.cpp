@@ -1,0 +1,3 @@
+// The surface tests' main.
+#define CATCH_CONFIG_MAIN
+#include <catch2/catch.hpp>

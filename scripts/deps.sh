@@ -7,6 +7,7 @@ PKGS=(
   llvm-19 llvm-19-dev clang-19 libclang-rt-19-dev
   libeigen3-dev catch2 libcli11-dev libfmt-dev nlohmann-json3-dev libbenchmark-dev
   libcairo2-dev pkg-config
+  blender  # headless second reader of the surface PLY files (tests/surface, blender -b --python)
 )
 missing=()
 for p in "${PKGS[@]}"; do

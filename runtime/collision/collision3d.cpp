@@ -159,26 +159,27 @@ bool Detector3::adjacent_triangle(std::int32_t v, const std::array<std::int32_t,
 
 void Detector3::build_hash(const Mesh3& mesh, const Params3& params) {
   const std::size_t n = mesh.x.size();
-  // Cell size: the root-mean-square edge length of the tetrahedra (each edge counted once per tet).
+  // Cell size: the root-mean-square edge length of the tetrahedra, from at most ~4096 of them
+  // evenly spread (the cell size only affects the speed, never the contacts).
+  const std::size_t stride = std::max<std::size_t>(1, mesh.tets.size() / 4096);
   double total = 0;
-  for (const auto& t : mesh.tets) {
+  std::size_t sampled = 0;
+  for (std::size_t ti = 0; ti < mesh.tets.size(); ti += stride) {
+    const auto& t = mesh.tets[ti];
     const Vec a = at(mesh, t[0]), b = at(mesh, t[1]), c = at(mesh, t[2]), d = at(mesh, t[3]);
     const Vec e[6] = {sub(b, a), sub(c, a), sub(d, a), sub(c, b), sub(d, b), sub(d, c)};
     double sum = 0;
     for (const Vec& x : e) sum += dot(x, x);
-    if (std::isfinite(sum)) total += sum;
+    if (std::isfinite(sum)) total += sum, ++sampled;
   }
-  h_ = mesh.tets.empty() ? 0 : params.cell_factor * std::sqrt(total / (6.0 * static_cast<double>(mesh.tets.size())));
+  h_ = sampled ? params.cell_factor * std::sqrt(total / (6.0 * static_cast<double>(sampled))) : 0;
   hashed_ = h_ > 0 && std::isfinite(h_);
   if (!hashed_) return;
   inv_h_ = 1 / h_;
   stats_.cell_size = h_;
-  table_size_ = hash_table_size(n);
-  stats_.table_size = table_size_;
   cell_i_.resize(n);
   cell_j_.resize(n);
   cell_k_.resize(n);
-  bucket_offset_.assign(table_size_ + 1, 0);
   const double limit = kGridLimit;
   auto grid = [this, limit](double c, std::int32_t& g) {  // floor(c / h) without libm
     const double q = c * inv_h_;
@@ -187,19 +188,42 @@ void Detector3::build_hash(const Mesh3& mesh, const Params3& params) {
     g = f - (static_cast<double>(f) > q);
     return true;
   };
+  std::int32_t lo[3] = {std::numeric_limits<std::int32_t>::max(), std::numeric_limits<std::int32_t>::max(),
+                        std::numeric_limits<std::int32_t>::max()};
+  std::int32_t hi[3] = {kUnhashed, kUnhashed, kUnhashed};
   for (std::size_t v = 0; v < n; ++v) {
     if (!grid(mesh.x[v], cell_i_[v]) || !grid(mesh.y[v], cell_j_[v]) || !grid(mesh.z[v], cell_k_[v])) {
       cell_i_[v] = kUnhashed;
       continue;
     }
-    ++bucket_offset_[hash_cell3(cell_i_[v], cell_j_[v], cell_k_[v], table_size_) + 1];
+    lo[0] = std::min(lo[0], cell_i_[v]), hi[0] = std::max(hi[0], cell_i_[v]);
+    lo[1] = std::min(lo[1], cell_j_[v]), hi[1] = std::max(hi[1], cell_j_[v]);
+    lo[2] = std::min(lo[2], cell_k_[v]), hi[2] = std::max(hi[2], cell_k_[v]);
   }
+  // A compact organism gets a dense grid (no hash collisions to reject, and the cells of one
+  // grid row are consecutive buckets); a sprawling one the hash table, whose size follows the
+  // cells and not the extent.
+  const double extent = hi[0] < lo[0] ? 0
+                                      : (double(hi[0]) - lo[0] + 1) * (double(hi[1]) - lo[1] + 1) * (double(hi[2]) - lo[2] + 1);
+  dense_ = params.dense_grid_limit > 0 && extent > 0 && extent <= params.dense_grid_limit * static_cast<double>(n) + 4096;
+  if (dense_) {
+    g0_ = {lo[0], lo[1], lo[2]};
+    gx_ = hi[0] - lo[0] + 1, gy_ = hi[1] - lo[1] + 1, gz_ = hi[2] - lo[2] + 1;
+    table_size_ = static_cast<std::size_t>(extent);
+  } else {
+    table_size_ = hash_table_size(n);
+  }
+  stats_.table_size = table_size_;
+  stats_.dense = dense_;
+  bucket_offset_.assign(table_size_ + 1, 0);
+  for (std::size_t v = 0; v < n; ++v)
+    if (cell_i_[v] != kUnhashed) ++bucket_offset_[bucket_of(cell_i_[v], cell_j_[v], cell_k_[v]) + 1];
   for (std::size_t b = 0; b < table_size_; ++b) bucket_offset_[b + 1] += bucket_offset_[b];
   bucket_items_.resize(bucket_offset_[table_size_]);
   bucket_cursor_.assign(bucket_offset_.begin(), bucket_offset_.end() - 1);
   for (std::size_t v = 0; v < n; ++v) {
     if (cell_i_[v] == kUnhashed) continue;
-    const std::size_t b = hash_cell3(cell_i_[v], cell_j_[v], cell_k_[v], table_size_);
+    const std::size_t b = static_cast<std::size_t>(bucket_of(cell_i_[v], cell_j_[v], cell_k_[v]));
     bucket_items_[bucket_cursor_[b]++] = {cell_i_[v], cell_j_[v],  cell_k_[v], static_cast<std::uint32_t>(v),
                                           mesh.x[v],  mesh.y[v], mesh.z[v]};
   }
@@ -224,11 +248,8 @@ const std::vector<std::int32_t>& Detector3::find_penetrations(const Mesh3& mesh,
     if (cell_i_[t[0]] == kUnhashed || cell_i_[t[1]] == kUnhashed || cell_i_[t[2]] == kUnhashed ||
         cell_i_[t[3]] == kUnhashed)
       continue;  // a corner beyond the grid (or not a number)
-    auto test = [&](std::uint32_t v, const Vec& q) {
-      if (q[0] < lo[0] || q[0] > hi[0] || q[1] < lo[1] || q[1] > hi[1] || q[2] < lo[2] || q[2] > hi[2]) return;
-      if (static_cast<std::int32_t>(v) == t[0] || static_cast<std::int32_t>(v) == t[1] ||
-          static_cast<std::int32_t>(v) == t[2] || static_cast<std::int32_t>(v) == t[3])
-        return;
+    // The rare slow path: a candidate inside the box, not a corner.
+    auto test_inside = [&](std::uint32_t v, const Vec& q) {
       ++tests;
       std::array<double, 4> w;
       if (!in_tetrahedron(q, p, w)) return;
@@ -238,6 +259,13 @@ const std::vector<std::int32_t>& Detector3::find_penetrations(const Mesh3& mesh,
       if (inside_tet_[v] >= 0 && !(sorted_corners(t) < sorted_corners(mesh.tets[inside_tet_[v]]))) return;
       penetrating += inside_tet_[v] < 0;
       inside_tet_[v] = static_cast<std::int32_t>(ti);
+    };
+    // Every candidate: one branch for the box (most fail it, unpredictably), then the corners.
+    auto test = [&](std::uint32_t v, const Vec& q) __attribute__((always_inline)) {
+      if ((q[0] < lo[0]) | (q[0] > hi[0]) | (q[1] < lo[1]) | (q[1] > hi[1]) | (q[2] < lo[2]) | (q[2] > hi[2])) return;
+      const std::int32_t u = static_cast<std::int32_t>(v);
+      if ((u == t[0]) | (u == t[1]) | (u == t[2]) | (u == t[3])) return;
+      test_inside(v, q);
     };
     // The grid range of the box: the corners' own grid cells (already known from hashing).
     const std::int32_t i0 = std::min({cell_i_[t[0]], cell_i_[t[1]], cell_i_[t[2]], cell_i_[t[3]]});
@@ -250,6 +278,18 @@ const std::vector<std::int32_t>& Detector3::find_penetrations(const Mesh3& mesh,
     if (cells > static_cast<double>(n) + 64) {  // a stretched tetrahedron: scan the cells directly
       for (std::uint32_t v = 0; v < n; ++v)
         if (cell_i_[v] != kUnhashed) test(v, at(mesh, static_cast<std::int32_t>(v)));
+      continue;
+    }
+    if (dense_) {  // a row's cells are consecutive buckets: one run of items per row
+      for (std::int32_t k = k0; k <= k1; ++k)
+        for (std::int32_t j = j0; j <= j1; ++j) {
+          const std::int64_t row = bucket_of(i0, j, k);
+          const std::uint32_t end = bucket_offset_[row + (i1 - i0) + 1];
+          for (std::uint32_t s = bucket_offset_[row]; s < end; ++s) {
+            const Item& item = bucket_items_[s];
+            test(item.v, {item.x, item.y, item.z});
+          }
+        }
       continue;
     }
     for (std::int32_t k = k0; k <= k1; ++k)
@@ -301,7 +341,8 @@ void Detector3::build_boundary(const Mesh3& mesh) {
     if ((double(i1) - i0 + 1) * (double(j1) - j0 + 1) * (double(k1) - k0 + 1) > 512) return;  // found by the scan
     for (std::int32_t k = k0; k <= k1; ++k)
       for (std::int32_t j = j0; j <= j1; ++j)
-        for (std::int32_t i = i0; i <= i1; ++i) visit(hash_cell3(i, j, k, table_size_));
+        for (std::int32_t i = i0; i <= i1; ++i)
+          if (const std::int64_t b = bucket_of(i, j, k); b >= 0) visit(static_cast<std::size_t>(b));
   };
   tri_offset_.assign(table_size_ + 1, 0);
   for (const auto& tri : boundary_) for_cells(tri, [&](std::size_t b) { ++tri_offset_[b + 1]; });
@@ -338,7 +379,8 @@ std::int32_t Detector3::first_crossing(const Mesh3& mesh, std::int32_t v, const 
   for (std::int32_t k = k0; k <= k1; ++k)
     for (std::int32_t j = j0; j <= j1; ++j)
       for (std::int32_t i = i0; i <= i1; ++i) {
-        const std::size_t b = hash_cell3(i, j, k, table_size_);
+        const std::int64_t b = bucket_of(i, j, k);
+        if (b < 0) continue;  // outside the dense grid: no cell, no triangle there
         for (std::uint32_t x = tri_offset_[b]; x < tri_offset_[b + 1]; ++x) consider(tri_items_[x]);
       }
   return best;

@@ -3,9 +3,12 @@
 //
 // Detection is Teschner et al. 2003 ("Optimized spatial hashing for collision detection of
 // deformable objects"): every cell is hashed into its integer grid cell (size ~ the average
-// edge length), hash(i, j, k) = (i·73856093 xor j·19349663 xor k·83492791) mod table size, and
-// every tetrahedron looks up the grid cells its bounding box covers; a cell found there that
-// lies inside the tetrahedron and is not adjacent to it is a penetrating cell.
+// edge length), hash(i, j, k) = (i·73856093 xor j·19349663 xor k·83492791) reduced to the
+// table, and every tetrahedron looks up the grid cells its bounding box covers; a cell found
+// there that lies inside the tetrahedron and is not adjacent to it is a penetrating cell. When
+// the organism's bounding box holds few enough grid cells (the usual case) the table is the
+// dense grid itself: no hash collisions to reject and a grid row's cells in consecutive
+// buckets, ~1.5× faster; the hash keeps memory O(cells) for a sprawling organism.
 //
 // Response is Heidelberger et al. 2004 ("Consistent penetration depth estimation for
 // deformable collision response"): for a penetrating cell with an edge to a cell outside,
@@ -30,6 +33,17 @@
 
 namespace sds::collision {
 
+// The Teschner hash of grid cell (i, j, k) in 32-bit unsigned arithmetic (products wrap),
+// brought into [0, table_size) without a division (~25 cycles, and this runs for every grid
+// cell of every tetrahedron's bounding box): a Fibonacci multiply spreads the bits, then
+// Lemire's multiply-shift scales to the table. Buckets fill as evenly as with the modulo.
+inline std::size_t hash_cell3(std::int32_t i, std::int32_t j, std::int32_t k, std::size_t table_size) {
+  const std::uint32_t h = (static_cast<std::uint32_t>(i) * 73856093u) ^ (static_cast<std::uint32_t>(j) * 19349663u) ^
+                          (static_cast<std::uint32_t>(k) * 83492791u);
+  const std::uint32_t mixed = h * 2654435769u;
+  return static_cast<std::size_t>((static_cast<std::uint64_t>(mixed) * table_size) >> 32);
+}
+
 // The organism as plain arrays: n cells, tetrahedra in either orientation (positive is the
 // complex's invariant, but physics can invert one for a moment).
 struct Mesh3 {
@@ -53,6 +67,10 @@ struct Params3 {
   // A penetrating cell is pushed this far beyond its estimated depth (a small margin keeps
   // it from landing exactly on the face and being found again).
   double margin = 1e-2;  // in units of the grid cell size
+  // The cells' grid is dense (one bucket per grid cell of the bounding box) when the box holds
+  // at most dense_grid_limit · cells + 4096 grid cells, else the Teschner hash table of ~2 ×
+  // cells buckets. Both find the same contacts; 0 always hashes.
+  double dense_grid_limit = 8;
 };
 
 // One penetrating cell: `vertex` inside tetrahedron `tet` (of those that contain it, the
@@ -80,6 +98,7 @@ struct Stats3 {
   std::size_t candidate_tests = 0;  // point-in-tetrahedron tests done
   std::size_t penetrating = 0;
   std::size_t closest_triangle_fallbacks = 0;
+  bool dense = false;         // the dense grid was used instead of the hash table
   bool invalid_mesh = false;  // a face in three or more tetrahedra: no surface, no contacts
 };
 
@@ -116,7 +135,7 @@ class Detector3 {
   // Connectivity (rebuilt each call): cell -> neighbours (CSR, sorted), boundary triangles
   // oriented outward, triangles hashed by the grid cells their bounding boxes cover.
   std::vector<std::int32_t> nbr_offset_, nbr_list_, nbr_cursor_;
-  std::vector<std::array<std::int32_t, 4>> face_keys_;  // boundary_faces' scratch
+  surface::SortScratch<4> face_keys_;  // boundary_faces' scratch
   std::vector<surface::BoundaryFace> faces_;
   std::vector<std::array<std::int32_t, 3>> boundary_;   // outward oriented
   std::vector<std::uint32_t> tri_offset_, tri_items_, tri_cursor_;
@@ -130,7 +149,17 @@ class Detector3 {
   std::vector<std::uint32_t> bucket_offset_, bucket_cursor_;
   std::vector<Item> bucket_items_;
   std::size_t table_size_ = 0;
+  bool dense_ = false;                  // a dense grid g0_ + [0, gx_) × [0, gy_) × [0, gz_)
+  std::array<std::int32_t, 3> g0_{};
+  std::int64_t gx_ = 0, gy_ = 0, gz_ = 0;
   double h_ = 1, inv_h_ = 1;
+  // The bucket of grid cell (i, j, k): its dense index (-1 outside the grid) or its hash.
+  std::int64_t bucket_of(std::int32_t i, std::int32_t j, std::int32_t k) const {
+    if (!dense_) return static_cast<std::int64_t>(hash_cell3(i, j, k, table_size_));
+    const std::int64_t a = std::int64_t(i) - g0_[0], b = std::int64_t(j) - g0_[1], c = std::int64_t(k) - g0_[2];
+    if (a < 0 || b < 0 || c < 0 || a >= gx_ || b >= gy_ || c >= gz_) return -1;
+    return (c * gy_ + b) * gx_ + a;
+  }
   bool hashed_ = false;
   // Per-cell results.
   std::vector<std::int32_t> inside_tet_;
@@ -164,16 +193,5 @@ int resolve(Detector3& detector, const Mesh3& mesh, std::array<std::span<double>
 // nothing); on success the barycentric coordinates of p.
 bool in_tetrahedron(const std::array<double, 3>& p, const std::array<std::array<double, 3>, 4>& t,
                     std::array<double, 4>& weights);
-
-// The Teschner hash of grid cell (i, j, k) in 32-bit unsigned arithmetic (products wrap),
-// brought into [0, table_size) without a division (~25 cycles, and this runs for every grid
-// cell of every tetrahedron's bounding box): a Fibonacci multiply spreads the bits, then
-// Lemire's multiply-shift scales to the table. Buckets fill as evenly as with the modulo.
-inline std::size_t hash_cell3(std::int32_t i, std::int32_t j, std::int32_t k, std::size_t table_size) {
-  const std::uint32_t h = (static_cast<std::uint32_t>(i) * 73856093u) ^ (static_cast<std::uint32_t>(j) * 19349663u) ^
-                          (static_cast<std::uint32_t>(k) * 83492791u);
-  const std::uint32_t mixed = h * 2654435769u;
-  return static_cast<std::size_t>((static_cast<std::uint64_t>(mixed) * table_size) >> 32);
-}
 
 }  // namespace sds::collision

@@ -12,22 +12,42 @@ namespace {
 // Faces of a positive tetrahedron (0, 1, 2, 3), outward, with the opposite corner last.
 constexpr int kFaces[4][4] = {{1, 2, 3, 0}, {0, 3, 2, 1}, {0, 1, 3, 2}, {0, 2, 1, 3}};
 
+// Sorts keys lexicographically (key[0] >= 0): a counting sort by key[0], then each run (a
+// cell's handful of faces or edges) by std::sort; several times faster than one big sort.
+template <std::size_t N>
+void sort_keys(SortScratch<N>& s) {
+  std::int32_t top = -1;
+  for (const auto& k : s.keys) top = std::max(top, k[0]);
+  s.offsets.assign(static_cast<std::size_t>(top) + 2, 0);
+  for (const auto& k : s.keys) ++s.offsets[k[0] + 1];
+  for (std::size_t i = 1; i < s.offsets.size(); ++i) s.offsets[i] += s.offsets[i - 1];
+  s.sorted.resize(s.keys.size());
+  for (const auto& k : s.keys) s.sorted[s.offsets[k[0]]++] = k;  // offsets[c] ends at the run's end
+  std::uint32_t begin = 0;
+  for (std::size_t c = 0; c + 1 < s.offsets.size(); ++c) {
+    std::sort(s.sorted.begin() + begin, s.sorted.begin() + s.offsets[c]);
+    begin = s.offsets[c];
+  }
+  std::swap(s.keys, s.sorted);
+}
+
 // Sorts the half-edges of `faces` by their undirected edge: (low, high, 3·face + k).
-void sort_half_edges(const std::vector<std::array<std::int32_t, 3>>& faces, std::vector<std::array<std::int32_t, 3>>& keys) {
-  keys.resize(3 * faces.size());
+void sort_half_edges(const std::vector<std::array<std::int32_t, 3>>& faces, SortScratch<3>& s) {
+  s.keys.resize(3 * faces.size());
   for (std::size_t f = 0; f < faces.size(); ++f)
     for (int k = 0; k < 3; ++k) {
       const std::int32_t a = faces[f][k], b = faces[f][(k + 1) % 3];
-      keys[3 * f + k] = {std::min(a, b), std::max(a, b), static_cast<std::int32_t>(3 * f + k)};
+      s.keys[3 * f + k] = {std::min(a, b), std::max(a, b), static_cast<std::int32_t>(3 * f + k)};
     }
-  std::sort(keys.begin(), keys.end());
+  sort_keys(s);
 }
 
 }  // namespace
 
 bool boundary_faces(std::span<const std::array<std::int32_t, 4>> tets, std::vector<BoundaryFace>& faces,
-                    std::vector<std::array<std::int32_t, 4>>& keys, std::string& error) {
+                    SortScratch<4>& scratch, std::string& error) {
   faces.clear();
+  auto& keys = scratch.keys;
   keys.resize(4 * tets.size());
   for (std::size_t t = 0; t < tets.size(); ++t) {
     const auto& c = tets[t];
@@ -41,7 +61,7 @@ bool boundary_faces(std::span<const std::array<std::int32_t, 4>> tets, std::vect
       keys[4 * t + f] = {s[0], s[1], s[2], static_cast<std::int32_t>(4 * t + f)};
     }
   }
-  std::sort(keys.begin(), keys.end());
+  sort_keys(scratch);
   for (std::size_t i = 0; i < keys.size();) {
     std::size_t j = i + 1;
     while (j < keys.size() && keys[j][0] == keys[i][0] && keys[j][1] == keys[i][1] && keys[j][2] == keys[i][2]) ++j;
@@ -82,18 +102,19 @@ void Subdivider::subdivide(const Surface& in, Surface& out) {
   const std::size_t nv = in.vertex_count(), nf = in.triangles.size();
   const bool scalar = in.scalar.size() == nv;
   sort_half_edges(in.triangles, keys_);
+  const auto& keys = keys_.keys;
   // Undirected edges: endpoints, face count, the first two opposite vertices.
   he_edge_.resize(3 * nf);
   edge_a_.clear(), edge_b_.clear(), edge_count_.clear(), opp0_.clear(), opp1_.clear();
-  for (std::size_t i = 0; i < keys_.size();) {
+  for (std::size_t i = 0; i < keys.size();) {
     std::size_t j = i;
     const std::int32_t e = static_cast<std::int32_t>(edge_a_.size());
-    edge_a_.push_back(keys_[i][0]);
-    edge_b_.push_back(keys_[i][1]);
+    edge_a_.push_back(keys[i][0]);
+    edge_b_.push_back(keys[i][1]);
     opp0_.push_back(-1);
     opp1_.push_back(-1);
-    for (; j < keys_.size() && keys_[j][0] == keys_[i][0] && keys_[j][1] == keys_[i][1]; ++j) {
-      const std::int32_t he = keys_[j][2];
+    for (; j < keys.size() && keys[j][0] == keys[i][0] && keys[j][1] == keys[i][1]; ++j) {
+      const std::int32_t he = keys[j][2];
       he_edge_[he] = e;
       const std::int32_t opposite = in.triangles[he / 3][(he % 3 + 2) % 3];
       if (j == i) opp0_[e] = opposite;
@@ -220,8 +241,9 @@ Topology topology(const Surface& s) {
   Topology t;
   t.vertices = s.vertex_count();
   t.faces = s.triangles.size();
-  std::vector<std::array<std::int32_t, 3>> keys;
-  sort_half_edges(s.triangles, keys);
+  SortScratch<3> scratch;
+  sort_half_edges(s.triangles, scratch);
+  const auto& keys = scratch.keys;
   for (std::size_t i = 0; i < keys.size();) {
     std::size_t j = i;
     int forward = 0;  // traversed low -> high

@@ -37,11 +37,18 @@ struct BoundaryFace {
   std::int32_t opposite;
 };
 
+// Scratch of the face and edge sorts (reused without allocating once warm).
+template <std::size_t N>
+struct SortScratch {
+  std::vector<std::array<std::int32_t, N>> keys, sorted;
+  std::vector<std::uint32_t> offsets;
+};
+
 // Every face that belongs to exactly one tetrahedron, ordered by its sorted corners.
 // Returns false (and `error` says which) if a face belongs to more than two tetrahedra or a
-// tetrahedron repeats a cell. `keys` is scratch (reused without allocating once warm).
+// tetrahedron repeats a cell.
 bool boundary_faces(std::span<const std::array<std::int32_t, 4>> tets, std::vector<BoundaryFace>& faces,
-                    std::vector<std::array<std::int32_t, 4>>& keys, std::string& error);
+                    SortScratch<4>& scratch, std::string& error);
 
 // A triangle mesh with one optional scalar per vertex.
 struct Surface {
@@ -65,7 +72,7 @@ class Subdivider {
   void subdivide(const Surface& in, Surface& out);
 
  private:
-  std::vector<std::array<std::int32_t, 3>> keys_;  // (low, high, half-edge)
+  SortScratch<3> keys_;  // (low, high, half-edge)
   std::vector<std::int32_t> he_edge_, edge_a_, edge_b_, edge_count_, opp0_, opp1_;
   std::vector<std::int32_t> valence_, creases_;
   std::vector<double> sum_, crease_sum_;  // 4 channels per vertex: x, y, z, scalar
@@ -84,7 +91,7 @@ class SurfaceBuilder {
 
  private:
   std::vector<BoundaryFace> faces_;
-  std::vector<std::array<std::int32_t, 4>> keys_;
+  SortScratch<4> keys_;
   std::vector<std::int32_t> cells_, local_;
   Surface surface_, next_;
   Subdivider subdivider_;

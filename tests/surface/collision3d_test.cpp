@@ -115,18 +115,41 @@ TEST_CASE("3D detection matches the O(n^2) reference on random meshes", "[collis
       collision::Params3 params;
       params.adjacency = adjacency;
       const auto expected = reference(b, adjacency);
-      for (double cell_factor : {0.5, 1.0, 2.5}) {
-        params.cell_factor = cell_factor;
-        collision::Detector3 detector;
-        const auto& got = detector.find_penetrations(mesh_of(b), params);
-        INFO("seed " << seed << " cell factor " << cell_factor << " adjacency " << int(adjacency));
-        REQUIRE(got == expected);
-        CHECK(detector.stats().penetrating == count_penetrating(expected));
-      }
+      for (double cell_factor : {0.5, 1.0, 2.5})
+        for (double dense_grid_limit : {8.0, 0.0}) {  // the dense grid and the hash table
+          params.cell_factor = cell_factor;
+          params.dense_grid_limit = dense_grid_limit;
+          collision::Detector3 detector;
+          const auto& got = detector.find_penetrations(mesh_of(b), params);
+          INFO("seed " << seed << " cell factor " << cell_factor << " adjacency " << int(adjacency) << " dense "
+                       << dense_grid_limit);
+          CHECK(detector.stats().dense == (dense_grid_limit > 0));
+          REQUIRE(got == expected);
+          CHECK(detector.stats().penetrating == count_penetrating(expected));
+        }
       total += count_penetrating(expected);
     }
   }
   CHECK(total > 100);  // the meshes do overlap: the comparison is not between empty sets
+}
+
+TEST_CASE("a sprawling organism is hashed, and the contacts are the same as on a dense grid", "[collision3d]") {
+  TetBody b = random_mesh(1);
+  append(b, test::box_body(2, 2, 2, 1.0), 1e5, 0, 0);  // a far part: the bounding box holds ~10^14 grid cells
+  const auto expected = reference(b, Adjacency::one_ring);
+  collision::Detector3 detector;
+  const auto contacts = detector.detect(mesh_of(b));
+  CHECK_FALSE(detector.stats().dense);
+  CHECK(detector.penetrated() == expected);
+  TetBody near = b;  // the same organism with the far part brought close (but not touching)
+  for (std::size_t v = b.size() - 27; v < b.size(); ++v) near.x[v] -= 1e5 - 40;
+  const auto near_contacts = detector.detect(mesh_of(near));
+  CHECK(detector.stats().dense);
+  REQUIRE(near_contacts.size() == contacts.size());
+  for (std::size_t i = 0; i < contacts.size(); ++i) {
+    CHECK(near_contacts[i].vertex == contacts[i].vertex);
+    CHECK(near_contacts[i].nx == Approx(contacts[i].nx).margin(1e-9));
+  }
 }
 
 TEST_CASE("3D contacts do not depend on the order of the tetrahedra or their corners", "[collision3d]") {

@@ -41,8 +41,16 @@ Operator build_operator_2d(std::span<const double> x, std::span<const double> y,
 // sorted, symmetric, holding every edge of the triangles) is already set — the step keeps
 // its neighbour CSR and only the geometry changes. One pass over the triangles, no
 // allocation once op's arrays have their size.
+// `entries` (optional, from index_triangles_2d for these triangles and this CSR) saves the
+// search for each edge's two CSR entries.
 void update_operator_2d(std::span<const double> x, std::span<const double> y,
-                        std::span<const std::array<std::int32_t, 3>> triangles, Operator& op);
+                        std::span<const std::array<std::int32_t, 3>> triangles, Operator& op,
+                        std::span<const std::array<std::int32_t, 6>> entries = {});
+// For each triangle (corners k = 0, 1, 2, opposite edge (i, j) = (k+1, k+2)): the CSR
+// positions of (i, j) and (j, i), as entries[t][2k] and entries[t][2k+1]. Valid while the
+// triangles and the CSR are.
+void index_triangles_2d(std::span<const std::array<std::int32_t, 3>> triangles, const Operator& op,
+                        std::vector<std::array<std::int32_t, 6>>& entries);
 
 // 3D: the P1 finite-element stiffness, w_ij = (1/6) Σ_tets l_kl cot θ_kl (θ_kl the dihedral
 // angle at the opposite edge kl), computed as −(a_i·a_j)/(9 vol) from the face area vectors;

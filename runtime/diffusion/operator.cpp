@@ -88,13 +88,29 @@ inline std::int32_t entry(const Operator& op, std::int32_t i, std::int32_t j) {
 
 }  // namespace
 
+void index_triangles_2d(std::span<const std::array<std::int32_t, 3>> triangles, const Operator& op,
+                        std::vector<std::array<std::int32_t, 6>>& entries) {
+  entries.resize(triangles.size());
+  for (std::size_t s = 0; s < triangles.size(); ++s) {
+    const auto& t = triangles[s];
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t i = t[(k + 1) % 3], j = t[(k + 2) % 3];
+      entries[s][2 * k] = entry(op, i, j);
+      entries[s][2 * k + 1] = entry(op, j, i);
+    }
+  }
+}
+
 void update_operator_2d(std::span<const double> x, std::span<const double> y,
-                        std::span<const std::array<std::int32_t, 3>> triangles, Operator& op) {
+                        std::span<const std::array<std::int32_t, 3>> triangles, Operator& op,
+                        std::span<const std::array<std::int32_t, 6>> entries) {
+  const bool indexed = entries.size() == triangles.size();
   op.volume.assign(op.cells, 0.0);
   op.weight.assign(op.row_start[op.cells], 0.0);
   op.clamped_edges = 0;
   op.degenerate_simplices = 0;
-  for (const auto& t : triangles) {
+  for (std::size_t s = 0; s < triangles.size(); ++s) {
+    const auto& t = triangles[s];
     const double px[3] = {x[t[0]], x[t[1]], x[t[2]]};
     const double py[3] = {y[t[0]], y[t[1]], y[t[2]]};
     const double twice_area =
@@ -113,8 +129,8 @@ void update_operator_2d(std::span<const double> x, std::span<const double> y,
       cot[k] = dot / twice_area;  // |u × v| = twice the area
       obtuse_at[k] = dot < 0;
       len2_opposite[k] = (px[j] - px[i]) * (px[j] - px[i]) + (py[j] - py[i]) * (py[j] - py[i]);
-      op.weight[entry(op, t[i], t[j])] += 0.5 * cot[k];
-      op.weight[entry(op, t[j], t[i])] += 0.5 * cot[k];
+      op.weight[indexed ? entries[s][2 * k] : entry(op, t[i], t[j])] += 0.5 * cot[k];
+      op.weight[indexed ? entries[s][2 * k + 1] : entry(op, t[j], t[i])] += 0.5 * cot[k];
     }
     const double area = 0.5 * twice_area;
     const bool obtuse = obtuse_at[0] || obtuse_at[1] || obtuse_at[2];

@@ -68,6 +68,7 @@ void Simulation::rebuild_adjacency() {
   operator_.cells = static_cast<int>(n);
   operator_.row_start.assign(adj_.row_start.begin(), adj_.row_start.end());
   operator_.neighbour.assign(adj_.neighbour.begin(), adj_.neighbour.end());
+  diffusion::index_triangles_2d(adj_.triangles, operator_, triangle_entries_);
   topology_changed_ = false;
 }
 
@@ -228,7 +229,7 @@ bool Simulation::stage_proteins() {
       cy_[i] = p[1];
     }
     const auto t0 = Clock::now();
-    diffusion::update_operator_2d(cx_, cy_, adj_.triangles, operator_);
+    diffusion::update_operator_2d(cx_, cy_, adj_.triangles, operator_, triangle_entries_);
     diffusion_stats_.update_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
   }
   for (size_t p = 0; p < genome_.proteins.size(); ++p) {

@@ -121,6 +121,7 @@ class Simulation {
   // adjacency must be rebuilt before it is used again.
   bool topology_changed_ = true;
   diffusion::Operator operator_;
+  std::vector<std::array<int32_t, 6>> triangle_entries_;  // each triangle's edges in operator_
   std::vector<double> before_physics_;  // positions (dim per slot) before the physics stage
   // Compact (live-cell) scratch arrays for the diffusion and physics libraries.
   std::vector<double> cx_, cy_, cvx_, cvy_, cmass_, cradius_, cfx_, cfy_, cvalue_;

@@ -137,6 +137,12 @@ TEST_CASE("update_operator_2d on a kept CSR equals a fresh build", "[sim][step][
     }
     diffusion::update_operator_2d(m.x, m.y, m.triangles, kept);
     const diffusion::Operator fresh = diffusion::build_operator_2d(m.x, m.y, m.triangles);
+    diffusion::Operator indexed = kept;
+    std::vector<std::array<std::int32_t, 6>> entries;
+    diffusion::index_triangles_2d(m.triangles, indexed, entries);
+    diffusion::update_operator_2d(m.x, m.y, m.triangles, indexed, entries);
+    CHECK(indexed.weight == fresh.weight);
+    CHECK(indexed.volume == fresh.volume);
     CHECK(kept.row_start == fresh.row_start);
     CHECK(kept.neighbour == fresh.neighbour);
     CHECK(kept.weight == fresh.weight);

@@ -57,7 +57,9 @@ struct Prepared {
 };
 
 Prepared prepare(const std::string& path) {
-  Driver d(DriverOptions{});
+  DriverOptions options;
+  options.paths.stdlib_dirs = {std::string(SDS_SOURCE_DIR) + "/stdlib"};  // examples import std.*
+  Driver d(options);
   auto m = d.check(path);
   if (!m) {
     std::fprintf(stderr, "%s", d.diagnostics().render_text().c_str());

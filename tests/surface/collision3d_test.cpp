@@ -256,16 +256,16 @@ TEST_CASE("a warm 3D detector does not allocate", "[collision3d]") {
 namespace {
 
 // The U's arm tops, pushed towards each other by active forces for `steps` steps of physics
-// (and the collision response when `collide`); returns the most penetrating cells seen at
-// the end of any step.
-std::size_t press_u(bool collide, int steps, TetBody& b) {
+// (and the collision response, at most `iterations` rounds, when `collide`); returns the
+// most penetrating cells seen at the end of any step.
+std::size_t press_u(bool collide, int steps, double force, int iterations, TetBody& b) {
   const test::UShape shape;
   b = test::u_body(shape, 1.0);
   const std::size_t n = b.size();
   std::vector<double> vx(n, 0), vy(n, 0), vz(n, 0), mass(n, 1), fx(n, 0), fy(n, 0), fz(n, 0);
   const double top = shape.height() - 2;
   for (std::size_t v = 0; v < n; ++v)
-    if (b.z[v] >= top) fx[v] = b.x[v] < shape.width() / 2.0 ? 1.5 : -1.5;
+    if (b.z[v] >= top) fx[v] = b.x[v] < shape.width() / 2.0 ? force : -force;
   physics::Physics<3> physics;
   const physics::Bodies<3> bodies{{b.x, b.y, b.z}, {vx, vy, vz}, mass, b.radius, {fx, fy, fz}};
   const physics::Connectivity<3> connectivity{b.edges, b.tets};
@@ -275,7 +275,7 @@ std::size_t press_u(bool collide, int steps, TetBody& b) {
   std::size_t worst = 0;
   for (int s = 0; s < steps; ++s) {
     physics.step(bodies, connectivity, params, 0.1);
-    if (collide) collision::resolve(detector, mesh_of(b), {b.x, b.y, b.z}, {vx, vy, vz}, mass, {}, {}, 16);
+    if (collide) collision::resolve(detector, mesh_of(b), {b.x, b.y, b.z}, {vx, vy, vz}, mass, {}, {}, iterations);
     worst = std::max(worst, count_penetrating(reference(b, Adjacency::one_ring)));
   }
   return worst;
@@ -285,8 +285,8 @@ std::size_t press_u(bool collide, int steps, TetBody& b) {
 
 TEST_CASE("a two-lobe organism pressed together does not interpenetrate", "[collision3d]") {
   TetBody free_body, colliding;
-  const std::size_t without = press_u(false, 40, free_body);
-  const std::size_t with = press_u(true, 40, colliding);
+  const std::size_t without = press_u(false, 40, 0.8, 0, free_body);
+  const std::size_t with = press_u(true, 40, 0.8, 8, colliding);  // resolve()'s default rounds
   INFO("penetrating cells without collisions: " << without);
   CHECK(without > 10);  // the arms are pressed hard enough to pass into each other ...
   CHECK(with == 0);     // ... and the response keeps every cell out of the other arm
@@ -302,4 +302,12 @@ TEST_CASE("a two-lobe organism pressed together does not interpenetrate", "[coll
                                        colliding.z[b] - colliding.z[a]));
   INFO("closest cells of the two arms: " << gap << " (1 at rest)");
   CHECK(gap < 0.5);
+}
+
+TEST_CASE("arms forced past each other are still kept apart (more response rounds)", "[collision3d]") {
+  // Twice the force: the arm tops slide along each other and cells of the arms' far sides get
+  // pushed in; the Gauss–Seidel response then needs up to ~16 rounds in a step.
+  TetBody free_body, colliding;
+  CHECK(press_u(false, 40, 1.5, 0, free_body) > 20);
+  CHECK(press_u(true, 40, 1.5, 32, colliding) == 0);
 }

@@ -37,9 +37,11 @@ Result write_obj_unchecked(const SurfaceFrame& f, const std::filesystem::path& p
   for (const auto& t : f.triangles) {
     out += 'f';
     for (std::int32_t v : t) {
-      const std::string i = std::to_string(v + 1);
-      out += ' ' + i;
-      if (normals) out += "//" + i;
+      char b[16];
+      const auto r = std::to_chars(b, b + sizeof b, v + 1);
+      out += ' ';
+      out.append(b, r.ptr);
+      if (normals) out += "//", out.append(b, r.ptr);
     }
     out += '\n';
   }

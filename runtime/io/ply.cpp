@@ -65,13 +65,24 @@ Result write_ply_unchecked(const SurfaceFrame& f, const std::filesystem::path& p
       int count = 3;
       if (normals) values[count++] = float(f.nx[v]), values[count++] = float(f.ny[v]), values[count++] = float(f.nz[v]);
       for (int i = 0; i < count; ++i) put_text(out, values[i]), out += ' ';
-      out += std::to_string(byte(colours[v].r)) + ' ' + std::to_string(byte(colours[v].g)) + ' ' +
-             std::to_string(byte(colours[v].b));
+      for (double c : {colours[v].r, colours[v].g, colours[v].b}) {
+        char b[8];
+        const auto r = std::to_chars(b, b + sizeof b, int(byte(c)));
+        out.append(b, r.ptr), out += ' ';
+      }
+      out.pop_back();
       if (scalar) out += ' ', put_text(out, float(f.scalar[v]));
       out += '\n';
     }
-    for (const auto& t : f.triangles)
-      out += "3 " + std::to_string(t[0]) + ' ' + std::to_string(t[1]) + ' ' + std::to_string(t[2]) + '\n';
+    for (const auto& t : f.triangles) {
+      out += '3';
+      for (std::int32_t v : t) {
+        char b[16];
+        const auto r = std::to_chars(b, b + sizeof b, v);
+        out += ' ', out.append(b, r.ptr);
+      }
+      out += '\n';
+    }
   }
   return write_file_atomically(path, out);
 }

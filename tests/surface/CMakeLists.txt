@@ -31,3 +31,7 @@ set_tests_properties(surface/blender-readback PROPERTIES LABELS surface TIMEOUT 
 # Collision detection benchmark (20,000 tetrahedra): scripts/bench-collision3d.sh; never run by CTest.
 add_executable(sds_bench_collision3d bench_collision3d.cpp)
 target_link_libraries(sds_bench_collision3d PRIVATE sds_collision)
+
+# Per-frame surface output benchmark (build + PLY/OBJ/PNG at 10^3..10^5 cells); never run by CTest.
+add_executable(sds_bench_surface bench_surface.cpp)
+target_link_libraries(sds_bench_surface PRIVATE sds_surface_io sds_io)

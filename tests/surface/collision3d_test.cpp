@@ -268,7 +268,7 @@ std::size_t press_u(bool collide, int steps, double force, int iterations, TetBo
     if (b.z[v] >= top) fx[v] = b.x[v] < shape.width() / 2.0 ? force : -force;
   physics::Physics<3> physics;
   const physics::Bodies<3> bodies{{b.x, b.y, b.z}, {vx, vy, vz}, mass, b.radius, {fx, fy, fz}};
-  const physics::Connectivity<3> connectivity{b.edges, b.tets};
+  const physics::Connectivity<3> connectivity{b.edges, b.tets, {}, {}, {}, {}};
   physics::Params params;
   params.kd = 2, params.kv = 2, params.damping = 1;
   collision::Detector3 detector;

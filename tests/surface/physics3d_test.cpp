@@ -19,7 +19,7 @@ struct State {
   physics::Bodies<3> bodies() {
     return {{body.x, body.y, body.z}, {vx, vy, vz}, mass, body.radius, {}};
   }
-  physics::Connectivity<3> connectivity() const { return {body.edges, body.tets}; }
+  physics::Connectivity<3> connectivity() const { return {body.edges, body.tets, {}, {}, {}, {}}; }
 };
 
 State make_state(TetBody body) {

@@ -85,14 +85,26 @@ class Complex {
   // A cell is on the boundary if its link is a path, not a cycle (2D).
   bool on_boundary(CellIndex c) const;
 
+  // 3D: the link of c, one triangle per incident tetrahedron, oriented outward (seen from c,
+  // counter-clockwise from outside). Empty for a dead cell.
+  void link_3d(CellIndex c, std::vector<std::array<CellIndex, 3>>& tris) const;
+  // 3D: what the link of c is (a sphere: interior cell; a disk: boundary cell).
+  enum class LinkShape { Sphere, Disk, Invalid };
+  LinkShape link_shape_3d(CellIndex c) const;
+
   // Every violated invariant of spec §6, one human-readable line each; empty when valid.
   std::vector<std::string> validate() const;
+  // The same invariants restricted to the stars of `cells` (their simplices, those simplices'
+  // faces, and the links of every cell in those stars): a cheap check after a local operation.
+  // Pass the cells an operation touched (for a removed cell, its former neighbours).
+  std::vector<std::string> validate_star(const CellIndex* cells, std::size_t n) const;
 
   // Test hook: lets tests corrupt the incidence so validate() can be shown to catch it.
   std::vector<SimplexIndex>& incidence_for_testing(CellIndex c) { return incidence_[c]; }
 
  private:
   void validate_links_2d(std::vector<std::string>& out) const;
+  void validate_link(CellIndex c, std::vector<std::string>& out) const;
 
   int dim_;
   // cell data, structure of arrays (index = CellIndex)
@@ -109,5 +121,11 @@ class Complex {
   std::vector<SimplexIndex> free_simplices_;
   std::size_t simplex_count_ = 0;
 };
+
+// What a set of oriented triangles is, as a surface: a triangulated sphere (closed), a disk
+// (one boundary cycle), or neither. Checks every edge is in 1 or 2 triangles, used in opposite
+// directions when in 2, that the triangles are edge-connected, and the Euler characteristic
+// (2 closed, 1 with boundary), which together exclude pinched vertices. Allocation-free when warm.
+Complex::LinkShape classify_surface(const std::array<CellIndex, 3>* tris, std::size_t n);
 
 }  // namespace sds

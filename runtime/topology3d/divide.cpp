@@ -1,0 +1,318 @@
+// Cell division in 3D (issue 5): the mother's star is split along a cycle (or, on the boundary,
+// a path) of link edges chosen by the plane through the cell perpendicular to the direction.
+#include "topology3d/detail.h"
+#include "topology3d/topology3d.h"
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+
+namespace sds::topo3d {
+namespace {
+
+using detail::pos;
+using detail::Tri;
+using Shape = Complex::LinkShape;
+
+// Placeholders for the daughters in a planned tetrahedron.
+constexpr CellIndex kFore = kNone - 1;
+constexpr CellIndex kAft = kNone - 2;
+
+enum class Mode { Internal, Along, Away };
+
+struct LinkTri {
+  Tri v;             // oriented outward from the mother
+  SimplexIndex tet;  // the mother's tetrahedron it comes from
+  int nb[3];         // the link triangle across edge (v[j], v[j+1]); -1 on the link's boundary
+  double score;      // how far along the direction its centre lies (cosine)
+};
+
+struct Scratch {
+  std::vector<LinkTri> tris;
+  struct Edge {
+    CellIndex lo, hi;
+    int tri, j;
+  };
+  std::vector<Edge> edges;
+  std::vector<CellIndex> verts;  // the link's cells, sorted (local vertex ids by position)
+  std::vector<int> vin;          // per local vertex: F triangles using it
+  std::vector<char> in_f;
+  std::vector<int> order;  // the greedy growth order of F
+  std::vector<Tri> fore_link, aft_link;
+  std::vector<Simplex> plan;
+  std::vector<SimplexIndex> star;
+};
+
+Scratch& scratch() {
+  thread_local Scratch s;
+  return s;
+}
+
+int local(const Scratch& w, CellIndex c) {
+  return int(std::lower_bound(w.verts.begin(), w.verts.end(), c) - w.verts.begin());
+}
+
+// The mother's link with triangle adjacency and scores; false if it is not a manifold surface.
+bool build_link(const Complex& k, CellIndex c, const Eigen::Vector3d& dir, Scratch& w) {
+  w.tris.clear();
+  w.edges.clear();
+  w.verts.clear();
+  const Eigen::Vector3d pc = pos(k, c);
+  for (SimplexIndex s : k.incident(c)) {
+    LinkTri t;
+    t.v = detail::opposite_face(k.simplex(s), c);
+    t.tet = s;
+    t.nb[0] = t.nb[1] = t.nb[2] = -1;
+    Eigen::Vector3d m = (pos(k, t.v[0]) + pos(k, t.v[1]) + pos(k, t.v[2])) / 3.0 - pc;
+    double l = m.norm();
+    t.score = l > 0 ? m.dot(dir) / l : 0;
+    for (int j = 0; j < 3; ++j) {
+      CellIndex a = t.v[j], b = t.v[(j + 1) % 3];
+      w.edges.push_back({std::min(a, b), std::max(a, b), int(w.tris.size()), j});
+      w.verts.push_back(a);
+    }
+    w.tris.push_back(t);
+  }
+  if (w.tris.empty()) return false;
+  std::sort(w.verts.begin(), w.verts.end());
+  w.verts.erase(std::unique(w.verts.begin(), w.verts.end()), w.verts.end());
+  std::sort(w.edges.begin(), w.edges.end(), [](const Scratch::Edge& x, const Scratch::Edge& y) {
+    return x.lo != y.lo ? x.lo < y.lo : x.hi != y.hi ? x.hi < y.hi : x.tri < y.tri;
+  });
+  for (std::size_t i = 0, j; i < w.edges.size(); i = j) {
+    for (j = i + 1; j < w.edges.size() && w.edges[j].lo == w.edges[i].lo && w.edges[j].hi == w.edges[i].hi; ++j) {
+    }
+    if (j - i > 2) return false;
+    if (j - i == 2) {
+      const auto &e = w.edges[i], &f = w.edges[i + 1];
+      w.tris[e.tri].nb[e.j] = f.tri;
+      w.tris[f.tri].nb[f.j] = e.tri;
+    }
+  }
+  return true;
+}
+
+// Grows F greedily from the triangle furthest along the direction, keeping it a disk, and
+// records the order (a prefix of it is F for each size). Away: F avoids the link's boundary.
+void grow(Scratch& w, Mode mode) {
+  const int n = int(w.tris.size());
+  w.in_f.assign(n, 0);
+  w.vin.assign(w.verts.size(), 0);
+  w.order.clear();
+  auto allowed = [&](int t) {
+    if (mode != Mode::Away) return true;
+    const LinkTri& x = w.tris[t];
+    return x.nb[0] >= 0 && x.nb[1] >= 0 && x.nb[2] >= 0;
+  };
+  auto add = [&](int t) {
+    w.in_f[t] = 1;
+    for (CellIndex v : w.tris[t].v) ++w.vin[local(w, v)];
+    w.order.push_back(t);
+  };
+  int seed = -1;
+  for (int t = 0; t < n; ++t)
+    if (allowed(t) && (seed < 0 || w.tris[t].score > w.tris[seed].score)) seed = t;
+  if (seed < 0) return;
+  add(seed);
+  while (int(w.order.size()) < n - 1) {
+    int best = -1;
+    for (int t = 0; t < n; ++t) {
+      if (w.in_f[t] || !allowed(t)) continue;
+      const LinkTri& x = w.tris[t];
+      int shared = 0, edge = -1;
+      for (int j = 0; j < 3; ++j)
+        if (x.nb[j] >= 0 && w.in_f[x.nb[j]]) ++shared, edge = j;
+      if (shared == 0 || shared == 3) continue;
+      // One shared edge: the opposite corner must be new to F, or F would pinch there.
+      if (shared == 1 && w.vin[local(w, x.v[(edge + 2) % 3])] > 0) continue;
+      if (best < 0 || x.score > w.tris[best].score) best = t;
+    }
+    if (best < 0) break;
+    add(best);
+  }
+}
+
+// The tetrahedra replacing the star when F is the first `f` triangles of the growth order, and
+// whether the daughters' links are what `mode` needs.
+bool plan_split(Scratch& w, int f, Mode mode) {
+  const int n = int(w.tris.size());
+  w.in_f.assign(n, 0);
+  for (int i = 0; i < f; ++i) w.in_f[w.order[i]] = 1;
+  w.plan.clear();
+  w.fore_link.clear();
+  w.aft_link.clear();
+  for (int t = 0; t < n; ++t) {
+    const LinkTri& x = w.tris[t];
+    (w.in_f[t] ? w.fore_link : w.aft_link).push_back(x.v);
+    if (!w.in_f[t]) continue;
+    for (int j = 0; j < 3; ++j) {
+      int o = x.nb[j];
+      if (o < 0 || w.in_f[o]) continue;
+      CellIndex u = x.v[j], v = x.v[(j + 1) % 3];
+      w.plan.push_back({kFore, v, u, kAft});
+      w.fore_link.push_back({v, u, kAft});
+      w.aft_link.push_back({u, v, kFore});
+    }
+  }
+  if (w.plan.empty()) return false;
+  Shape fs = classify_surface(w.fore_link.data(), w.fore_link.size());
+  Shape as = classify_surface(w.aft_link.data(), w.aft_link.size());
+  switch (mode) {
+    case Mode::Internal: return fs == Shape::Sphere && as == Shape::Sphere;
+    case Mode::Along: return fs == Shape::Disk && as == Shape::Disk;
+    case Mode::Away: return fs == Shape::Sphere && as == Shape::Disk;
+  }
+  return false;
+}
+
+// Tries the placement distances for the current plan; mutates on the first valid one.
+Division realise(Complex& k, CellIndex c, Scratch& w, const Eigen::Vector3d& dir) {
+  const Eigen::Vector3d pc = pos(k, c);
+  const double r_daughter = k.radius(c) * std::cbrt(0.5);
+  double nearest = INFINITY;
+  for (CellIndex v : w.verts) nearest = std::min(nearest, (pos(k, v) - pc).norm());
+  const double base = std::min(r_daughter > 0 ? r_daughter : nearest, 0.45 * nearest);
+  const int n = int(w.tris.size());
+  for (double frac : {1.0, 0.5, 0.25, 0.1, 0.03, 0.01}) {
+    const Eigen::Vector3d pf = pc + frac * base * dir, pa = pc - frac * base * dir;
+    auto at = [&](CellIndex x) -> Eigen::Vector3d { return x == kFore ? pf : x == kAft ? pa : pos(k, x); };
+    bool ok = true;
+    for (int t = 0; t < n && ok; ++t) {
+      const LinkTri& x = w.tris[t];
+      ok = well_shaped(w.in_f[t] ? pf : pa, at(x.v[0]), at(x.v[1]), at(x.v[2]));
+    }
+    for (std::size_t i = 0; i < w.plan.size() && ok; ++i) {
+      const Simplex& t = w.plan[i];
+      ok = well_shaped(at(t[0]), at(t[1]), at(t[2]), at(t[3]));
+    }
+    if (!ok) continue;
+    for (const LinkTri& x : w.tris) k.remove_simplex(x.tet);
+    const CellIndex fore = k.add_cell(pf.data(), r_daughter);
+    Eigen::Map<Eigen::Vector3d>(k.position_data(c)) = pa;
+    k.set_radius(c, r_daughter);
+    for (int t = 0; t < n; ++t) {
+      const LinkTri& x = w.tris[t];
+      k.add_simplex({w.in_f[t] ? fore : c, x.v[0], x.v[1], x.v[2]});
+    }
+    for (Simplex t : w.plan) {
+      for (CellIndex& x : t) x = x == kFore ? fore : x == kAft ? c : x;
+      k.add_simplex(t);
+    }
+    detail::heavy_validate(k, "divide");
+    return {true, fore, c};
+  }
+  return {};
+}
+
+Division divide_with(Complex& k, CellIndex c, const Eigen::Vector3d& direction, Mode mode) {
+  if (!k.alive(c) || !(direction.squaredNorm() > 0) || !std::isfinite(direction.squaredNorm())) return {};
+  const Eigen::Vector3d dir = direction.normalized();
+  Scratch& w = scratch();
+  if (!build_link(k, c, dir, w)) return {};
+  grow(w, mode);
+  const int n = int(w.tris.size());
+  const int grown = int(w.order.size());
+  // Sizes of F by balance: n/2 first, then alternately smaller and larger.
+  for (int delta = 0; delta < n; ++delta) {
+    const int sizes[2] = {n / 2 - delta, (n + 1) / 2 + delta};
+    for (int i = 0; i < 2; ++i) {
+      const int f = sizes[i];
+      if (f < 1 || f > grown || (i == 1 && f == sizes[0])) continue;
+      if (!plan_split(w, f, mode)) continue;
+      Division d = realise(k, c, w, dir);
+      if (d.ok) return d;
+    }
+    if (n / 2 - delta < 1 && (n + 1) / 2 + delta > grown) break;
+  }
+  return {};
+}
+
+}  // namespace
+
+bool on_boundary(const Complex& k, CellIndex c) {
+  return k.alive(c) && k.link_shape_3d(c) == Shape::Disk;
+}
+
+Eigen::Vector3d boundary_normal(const Complex& k, CellIndex c) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  if (!k.alive(c)) return sum;
+  const Eigen::Vector3d pc = pos(k, c);
+  for (SimplexIndex s : k.incident(c)) {
+    const Simplex& t = k.simplex(s);
+    for (int r = 0; r < 4; ++r) {  // the faces of t through c: opposite each other cell r
+      if (t[r] == c) continue;
+      CellIndex f[3];
+      int m = 0;
+      for (int i = 0; i < 4; ++i)
+        if (i != r) f[m++] = t[i];
+      SimplexIndex ts[2];
+      if (detail::tets_with_face(k, f[0], f[1], f[2], ts) != 1) continue;
+      Eigen::Vector3d nrm = (pos(k, f[1]) - pos(k, f[0])).cross(pos(k, f[2]) - pos(k, f[0]));
+      if (nrm.dot(pos(k, t[r]) - pc) > 0) nrm = -nrm;
+      sum += 0.5 * nrm;
+    }
+  }
+  double l = sum.norm();
+  return l > 0 ? Eigen::Vector3d(sum / l) : Eigen::Vector3d::Zero();
+}
+
+Division divide_internal(Complex& k, CellIndex c, const Eigen::Vector3d& dir) {
+  return divide_with(k, c, dir, Mode::Internal);
+}
+
+Division divide_boundary_along(Complex& k, CellIndex c, const Eigen::Vector3d& direction) {
+  Eigen::Vector3d normal = boundary_normal(k, c);
+  if (normal.squaredNorm() == 0) return {};
+  Eigen::Vector3d dir = direction - direction.dot(normal) * normal;  // both daughters stay on the boundary
+  if (!(dir.squaredNorm() > 1e-24)) dir = normal.unitOrthogonal();
+  return divide_with(k, c, dir, Mode::Along);
+}
+
+Division divide_boundary_away(Complex& k, CellIndex c, const Eigen::Vector3d& direction) {
+  Eigen::Vector3d normal = boundary_normal(k, c);
+  if (normal.squaredNorm() == 0) return {};
+  Eigen::Vector3d dir = direction.dot(normal) > 0 ? Eigen::Vector3d(-direction) : direction;  // fore goes inward
+  if (!(std::abs(dir.dot(normal)) > 1e-12)) dir = -normal;
+  return divide_with(k, c, dir, Mode::Away);
+}
+
+Division divide(Complex& k, CellIndex c, const Eigen::Vector3d& dir) {
+  if (!k.alive(c)) return {};
+  Shape s = k.link_shape_3d(c);
+  if (s == Shape::Sphere) return divide_internal(k, c, dir);
+  if (s != Shape::Disk) return {};
+  Eigen::Vector3d normal = boundary_normal(k, c);
+  double along_normal = std::abs(dir.dot(normal));
+  double tangential = (dir - dir.dot(normal) * normal).norm();
+  if (along_normal > tangential) {
+    Division d = divide_boundary_away(k, c, dir);
+    return d.ok ? d : divide_boundary_along(k, c, dir);
+  }
+  Division d = divide_boundary_along(k, c, dir);
+  return d.ok ? d : divide_boundary_away(k, c, dir);
+}
+
+Eigen::Vector3d least_resistance_direction(const Complex& k, CellIndex c) {
+  Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+  const Eigen::Vector3d pc = pos(k, c);
+  for (CellIndex n : k.neighbours(c)) {
+    Eigen::Vector3d u = pos(k, n) - pc;
+    m += u * u.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(m);
+  Eigen::Vector3d v = eig.eigenvectors().col(2);  // eigenvalues ascend: col(2) is the longest axis
+  for (int i = 0; i < 3; ++i)
+    if (v[i] != 0) {
+      if (v[i] < 0) v = -v;
+      break;
+    }
+  return v.squaredNorm() > 0 && v.allFinite() ? v : Eigen::Vector3d(1, 0, 0);
+}
+
+Division divide(Complex& k, CellIndex c) {
+  if (!k.alive(c)) return {};
+  return divide(k, c, least_resistance_direction(k, c));
+}
+
+}  // namespace sds::topo3d

@@ -1,0 +1,49 @@
+// Initial 3D embryos: a closed triangulated surface (a sphere, ellipsoid or box built here, or
+// a user's OBJ file) filled with well-shaped tetrahedra by TetGen at about the requested count.
+#pragma once
+
+#include "complex/complex.h"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sds::mesh3d {
+
+// A closed, consistently outward-oriented triangulated surface.
+struct Surface {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<std::array<int, 3>> triangles;
+};
+
+// Fills a closed surface with tetrahedra: TetGen (constrained Delaunay, refinement to
+// radius-edge ratio 1.4 and a dihedral bound), with the volume bound adjusted over a few runs
+// until the cell count is within a few percent of `cells` (the surface's own vertices are a
+// lower bound). Tetrahedra are positively oriented; each cell's radius is half the mean length
+// of its edges, so edges sit near the rest length r_a + r_b. Throws std::runtime_error if
+// TetGen rejects the surface (self-intersecting, not closed).
+Complex tetrahedralise(const Surface& s, int cells);
+
+// Surfaces of the built-in shapes centred at the origin, with edges of about `spacing`.
+Surface sphere_surface(double rx, double ry, double rz, double spacing);
+Surface box_surface(double width, double height, double depth, double spacing);
+
+// The embryos of the genome's shapes (dimensions in world units, about `cells` cells). Throw
+// std::invalid_argument on non-positive sizes or counts.
+Complex sphere(double radius, int cells);
+Complex ellipsoid(double rx, double ry, double rz, int cells);
+Complex box(double width, double height, double depth, int cells);
+
+// Reads a closed triangulated OBJ surface ('v x y z' and 'f a b c ...' lines, polygons fanned
+// into triangles, 'i/t/n' and negative indices accepted, other lines ignored). On bad input
+// returns nullopt with "file:line: what is wrong" in *error: unreadable file, malformed
+// numbers, indices out of range, degenerate faces, an edge not on exactly two faces (not
+// closed), inconsistent orientation. An inward-facing surface is turned outward.
+std::optional<Surface> read_obj(const std::string& path, std::string* error);
+// read_obj then tetrahedralise; TetGen's failures are reported in *error too.
+std::optional<Complex> mesh(const std::string& path, int cells, std::string* error);
+
+}  // namespace sds::mesh3d

@@ -1,0 +1,434 @@
+// Bistellar flips (2-3, 3-2, 4-4), edge rings, repair of inverted tetrahedra, flip-based
+// quality maintenance and movement by flips.
+#include "topology3d/detail.h"
+#include "topology3d/topology3d.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sds::topo3d {
+
+using detail::complete_even;
+using detail::contains;
+using detail::pos;
+using detail::Tri;
+
+bool well_shaped(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                 const Eigen::Vector3d& d) {
+  Eigen::Vector3d u = b - a, v = c - a, w = d - a;
+  double vol = u.cross(v).dot(w) / 6.0;
+  double l2 = std::max({u.squaredNorm(), v.squaredNorm(), w.squaredNorm(), (c - b).squaredNorm(),
+                        (d - b).squaredNorm(), (d - c).squaredNorm()});
+  return std::isfinite(vol) && vol > kMinRelativeVolume * l2 * std::sqrt(l2);
+}
+
+double min_dihedral(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                    const Eigen::Vector3d& d) {
+  if ((b - a).cross(c - a).dot(d - a) <= 0) return 0;
+  // Outward normals of the faces opposite a, b, c, d.
+  Eigen::Vector3d n[4] = {(c - b).cross(d - b), (d - a).cross(c - a), (b - a).cross(d - a), (c - a).cross(b - a)};
+  for (auto& x : n) {
+    double l = x.norm();
+    if (!(l > 0)) return 0;
+    x /= l;
+  }
+  double best = M_PI;
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j) best = std::min(best, M_PI - std::acos(std::clamp(n[i].dot(n[j]), -1.0, 1.0)));
+  return best;
+}
+
+double min_dihedral(const Complex& k, SimplexIndex s) {
+  const Simplex& t = k.simplex(s);
+  return min_dihedral(pos(k, t[0]), pos(k, t[1]), pos(k, t[2]), pos(k, t[3]));
+}
+
+bool edge_ring(const Complex& k, CellIndex a, CellIndex b, std::vector<CellIndex>& ring,
+               std::vector<SimplexIndex>& tets, bool& closed) {
+  ring.clear();
+  tets.clear();
+  closed = false;
+  if (!k.alive(a) || !k.alive(b) || a == b) return false;
+  thread_local std::vector<std::pair<CellIndex, CellIndex>> arcs;
+  thread_local std::vector<SimplexIndex> arc_tets;
+  arcs.clear();
+  arc_tets.clear();
+  for (SimplexIndex s : k.incident(a)) {
+    const Simplex& t = k.simplex(s);
+    if (!contains(t, b)) continue;
+    CellIndex x, y;
+    complete_even(t, a, b, x, y);
+    arcs.emplace_back(x, y);
+    arc_tets.push_back(s);
+  }
+  const std::size_t m = arcs.size();
+  if (m == 0) return false;
+  // Start at an arc whose tail is no arc's head (a boundary edge), else at the first.
+  std::size_t start = 0;
+  for (std::size_t i = 0; i < m; ++i) {
+    bool has_pred = false;
+    for (std::size_t j = 0; j < m && !has_pred; ++j) has_pred = arcs[j].second == arcs[i].first;
+    if (!has_pred) {
+      start = i;
+      break;
+    }
+  }
+  std::size_t cur = start;
+  ring.push_back(arcs[cur].first);
+  for (std::size_t steps = 0; steps < m; ++steps) {
+    tets.push_back(arc_tets[cur]);
+    CellIndex head = arcs[cur].second;
+    if (head == ring.front()) {
+      closed = true;
+      return steps + 1 == m;
+    }
+    if (std::find(ring.begin(), ring.end(), head) != ring.end()) return false;
+    ring.push_back(head);
+    std::size_t next = m;
+    for (std::size_t j = 0; j < m; ++j)
+      if (arcs[j].first == head) {
+        if (next != m) return false;  // two arcs leave one vertex: not a manifold edge
+        next = j;
+      }
+    if (next == m) return steps + 1 == m;  // the end of a boundary edge's path
+    cur = next;
+  }
+  return false;
+}
+
+namespace {
+
+bool all_well_shaped(const Complex& k, const Flip& f) {
+  for (int i = 0; i < f.n_added; ++i)
+    if (!detail::well_shaped(k, f.added[i])) return false;
+  return true;
+}
+
+}  // namespace
+
+bool plan_flip23(const Complex& k, CellIndex a, CellIndex b, CellIndex c, Flip& out) {
+  if (!k.alive(a) || !k.alive(b) || !k.alive(c) || a == b || b == c || a == c) return false;
+  SimplexIndex ts[2];
+  if (detail::tets_with_face(k, a, b, c, ts) != 2) return false;
+  auto apex = [&](const Simplex& t) {
+    for (int i = 0; i < 4; ++i)
+      if (t[i] != a && t[i] != b && t[i] != c) return t[i];
+    return kNone;
+  };
+  const Simplex &t1 = k.simplex(ts[0]), &t2 = k.simplex(ts[1]);
+  CellIndex d = apex(t1), e = apex(t2);
+  if (d == e || k.adjacent(d, e)) return false;  // the new edge de would be a duplicate
+  // (d, p, q, r) is even, so (q, p, r, d) = (A, B, C, d) is a positive ordering of t1.
+  Tri f = detail::opposite_face(t1, d);
+  CellIndex A = f[1], B = f[0], C = f[2];
+  out = Flip{};
+  out.removed[0] = ts[0];
+  out.removed[1] = ts[1];
+  out.n_removed = 2;
+  out.added[0] = {A, B, e, d};
+  out.added[1] = {e, B, C, d};
+  out.added[2] = {A, e, C, d};
+  out.n_added = 3;
+  return all_well_shaped(k, out);
+}
+
+bool plan_flip32(const Complex& k, CellIndex a, CellIndex b, Flip& out) {
+  thread_local std::vector<CellIndex> ring;
+  thread_local std::vector<SimplexIndex> tets;
+  bool closed;
+  if (!edge_ring(k, a, b, ring, tets, closed) || !closed || ring.size() != 3) return false;
+  SimplexIndex none[2];
+  if (detail::tets_with_face(k, ring[0], ring[1], ring[2], none) != 0) return false;  // face exists
+  out = Flip{};
+  for (int i = 0; i < 3; ++i) out.removed[i] = tets[i];
+  out.n_removed = 3;
+  out.added[0] = {ring[0], ring[2], ring[1], a};
+  out.added[1] = {ring[0], ring[1], ring[2], b};
+  out.n_added = 2;
+  return all_well_shaped(k, out);
+}
+
+bool plan_flip44(const Complex& k, CellIndex a, CellIndex b, CellIndex x, Flip& out) {
+  thread_local std::vector<CellIndex> ring;
+  thread_local std::vector<SimplexIndex> tets;
+  bool closed;
+  if (!edge_ring(k, a, b, ring, tets, closed) || !closed || ring.size() != 4) return false;
+  int r = int(std::find(ring.begin(), ring.end(), x) - ring.begin());
+  if (r == 4) return false;
+  CellIndex x0 = ring[r], x1 = ring[(r + 1) % 4], x2 = ring[(r + 2) % 4], x3 = ring[(r + 3) % 4];
+  if (k.adjacent(x0, x2)) return false;
+  out = Flip{};
+  for (int i = 0; i < 4; ++i) out.removed[i] = tets[i];
+  out.n_removed = 4;
+  out.added[0] = {a, x2, x0, x1};
+  out.added[1] = {x2, b, x0, x1};
+  out.added[2] = {a, x2, x3, x0};
+  out.added[3] = {x2, b, x3, x0};
+  out.n_added = 4;
+  return all_well_shaped(k, out);
+}
+
+void apply(Complex& k, const Flip& f) {
+  for (int i = 0; i < f.n_removed; ++i) k.remove_simplex(f.removed[i]);
+  for (int i = 0; i < f.n_added; ++i) k.add_simplex(f.added[i]);
+  detail::heavy_validate(k, "flip");
+}
+
+bool flip23(Complex& k, CellIndex a, CellIndex b, CellIndex c) {
+  Flip f;
+  if (!plan_flip23(k, a, b, c, f)) return false;
+  apply(k, f);
+  return true;
+}
+
+bool flip32(Complex& k, CellIndex a, CellIndex b) {
+  Flip f;
+  if (!plan_flip32(k, a, b, f)) return false;
+  apply(k, f);
+  return true;
+}
+
+bool flip44(Complex& k, CellIndex a, CellIndex b, CellIndex x) {
+  Flip f;
+  if (!plan_flip44(k, a, b, x, f)) return false;
+  apply(k, f);
+  return true;
+}
+
+namespace {
+
+constexpr int kEdges[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+
+// Every flip that removes tetrahedron s: 2-3 on its faces, 3-2 and 4-4 on its edges. Calls
+// visit(flip) for each valid one; stops when visit returns true.
+template <class Visit>
+bool for_each_flip_of(const Complex& k, SimplexIndex s, Visit&& visit) {
+  const Simplex t = k.simplex(s);
+  Flip f;
+  for (int skip = 0; skip < 4; ++skip) {
+    CellIndex v[3];
+    int m = 0;
+    for (int i = 0; i < 4; ++i)
+      if (i != skip) v[m++] = t[i];
+    if (plan_flip23(k, v[0], v[1], v[2], f) && visit(f)) return true;
+  }
+  thread_local std::vector<CellIndex> ring;
+  thread_local std::vector<SimplexIndex> tets;
+  for (const auto& e : kEdges) {
+    CellIndex a = t[e[0]], b = t[e[1]];
+    bool closed;
+    if (!edge_ring(k, a, b, ring, tets, closed) || !closed) continue;
+    if (ring.size() == 3 && plan_flip32(k, a, b, f) && visit(f)) return true;
+    if (ring.size() == 4) {
+      CellIndex r0 = ring[0], r1 = ring[1];
+      if (plan_flip44(k, a, b, r0, f) && visit(f)) return true;
+      if (plan_flip44(k, a, b, r1, f) && visit(f)) return true;
+    }
+  }
+  return false;
+}
+
+double flip_quality_removed(const Complex& k, const Flip& f) {
+  double q = M_PI;
+  for (int i = 0; i < f.n_removed; ++i) q = std::min(q, min_dihedral(k, f.removed[i]));
+  return q;
+}
+
+double flip_quality_added(const Complex& k, const Flip& f) {
+  double q = M_PI;
+  for (int i = 0; i < f.n_added; ++i) {
+    const Simplex& t = f.added[i];
+    q = std::min(q, min_dihedral(pos(k, t[0]), pos(k, t[1]), pos(k, t[2]), pos(k, t[3])));
+  }
+  return q;
+}
+
+}  // namespace
+
+int repair_inverted(Complex& k, int max_passes) {
+  std::vector<SimplexIndex> bad;
+  auto collect = [&] {
+    bad.clear();
+    for (SimplexIndex s = 0; s < k.simplex_slots(); ++s)
+      if (k.simplex_alive(s) && !detail::well_shaped(k, k.simplex(s))) bad.push_back(s);
+  };
+  collect();
+  for (int pass = 0; pass < max_passes && !bad.empty(); ++pass) {
+    for (SimplexIndex s : bad) {
+      if (!k.simplex_alive(s) || detail::well_shaped(k, k.simplex(s))) continue;
+      Flip chosen;
+      if (for_each_flip_of(k, s, [&](const Flip& f) { return chosen = f, true; })) apply(k, chosen);
+    }
+    collect();
+  }
+  return int(bad.size());
+}
+
+QualityStats measure_quality(const Complex& k, double threshold_deg) {
+  QualityStats st;
+  st.min_dihedral_deg = 180;
+  const double thr = threshold_deg * M_PI / 180;
+  for (SimplexIndex s = 0; s < k.simplex_slots(); ++s) {
+    if (!k.simplex_alive(s)) continue;
+    double q = min_dihedral(k, s);
+    st.min_dihedral_deg = std::min(st.min_dihedral_deg, q * 180 / M_PI);
+    st.below_threshold += q < thr;
+  }
+  for (CellIndex c = 0; c < k.cell_slots(); ++c)
+    if (k.alive(c)) st.max_valence = std::max(st.max_valence, int(k.valence(c)));
+  return st;
+}
+
+QualityStats improve_quality(Complex& k, const QualityOptions& o) {
+  QualityStats st;
+  const double thr = o.min_dihedral_deg * M_PI / 180;
+  std::vector<SimplexIndex> poor;
+  for (int pass = 0; pass < o.max_passes; ++pass) {
+    int before = st.flips;
+    poor.clear();
+    for (SimplexIndex s = 0; s < k.simplex_slots(); ++s)
+      if (k.simplex_alive(s) && min_dihedral(k, s) < thr) poor.push_back(s);
+    for (SimplexIndex s : poor) {
+      if (!k.simplex_alive(s)) continue;
+      Flip best;
+      double best_gain = 1e-3;
+      bool found = false;
+      for_each_flip_of(k, s, [&](const Flip& f) {
+        double gain = flip_quality_added(k, f) - flip_quality_removed(k, f);
+        if (gain > best_gain) best = f, best_gain = gain, found = true;
+        return false;
+      });
+      if (found) apply(k, best), ++st.flips;
+    }
+    // Valence: 3-2 flips on the edges of crowded cells, when they do not make quality worse.
+    for (CellIndex c = 0; c < k.cell_slots(); ++c) {
+      if (!k.alive(c) || int(k.valence(c)) <= o.max_valence) continue;
+      for (CellIndex x : k.neighbours(c)) {
+        Flip f;
+        if (!plan_flip32(k, c, x, f)) continue;
+        if (flip_quality_added(k, f) + 1e-12 >= std::min(thr, flip_quality_removed(k, f))) {
+          apply(k, f), ++st.flips;
+          if (int(k.valence(c)) <= o.max_valence) break;
+        }
+      }
+    }
+    ++st.passes;
+    if (st.flips == before) break;
+  }
+  QualityStats m = measure_quality(k, o.min_dihedral_deg);
+  m.flips = st.flips;
+  m.passes = st.passes;
+  return m;
+}
+
+int smooth(Complex& k, int iterations) {
+  int moved = 0;
+  for (int it = 0; it < iterations; ++it) {
+    for (CellIndex c = 0; c < k.cell_slots(); ++c) {
+      if (!k.alive(c) || k.incident(c).empty() || k.link_shape_3d(c) != Complex::LinkShape::Sphere) continue;
+      auto star_quality = [&](const Eigen::Vector3d& p) {
+        double q = M_PI;
+        for (SimplexIndex s : k.incident(c)) {
+          const Simplex& t = k.simplex(s);
+          Eigen::Vector3d v[4];
+          for (int i = 0; i < 4; ++i) v[i] = t[i] == c ? p : pos(k, t[i]);
+          q = std::min(q, min_dihedral(v[0], v[1], v[2], v[3]));
+        }
+        return q;
+      };
+      const Eigen::Vector3d p0 = pos(k, c);
+      Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+      auto nbrs = k.neighbours(c);
+      for (CellIndex n : nbrs) centre += pos(k, n);
+      centre /= double(nbrs.size());
+      const double q0 = star_quality(p0);
+      for (double f : {1.0, 0.5}) {
+        Eigen::Vector3d p = p0 + f * (centre - p0);
+        if (star_quality(p) > q0 + 1e-9) {
+          Eigen::Map<Eigen::Vector3d>(k.position_data(c)) = p;
+          ++moved;
+          break;
+        }
+      }
+    }
+  }
+  return moved;
+}
+
+double move(Complex& k, CellIndex c, const Eigen::Vector3d& direction, double distance) {
+  if (!k.alive(c) || !(distance > 0) || !(direction.squaredNorm() > 0) || !std::isfinite(distance)) return 0;
+  const Eigen::Vector3d dir = direction.normalized();
+  const Eigen::Vector3d p0 = pos(k, c);
+  auto star_ok = [&](const Eigen::Vector3d& p) {
+    for (SimplexIndex s : k.incident(c)) {
+      Simplex t = k.simplex(s);
+      Eigen::Vector3d v[4];
+      for (int i = 0; i < 4; ++i) v[i] = t[i] == c ? p : pos(k, t[i]);
+      if (!well_shaped(v[0], v[1], v[2], v[3])) return false;
+    }
+    return true;
+  };
+  // Exchange neighbours: a tetrahedron of the star that the move would flatten is flipped away
+  // across its face opposite c (2-3, else 3-2 on an edge of that face), making c adjacent to
+  // the cell beyond it.
+  auto exchange = [&](const Eigen::Vector3d& p) {
+    thread_local std::vector<SimplexIndex> star;
+    star = k.incident(c);
+    for (SimplexIndex s : star) {
+      if (!k.simplex_alive(s)) continue;
+      const Simplex t = k.simplex(s);
+      Eigen::Vector3d v[4];
+      for (int i = 0; i < 4; ++i) v[i] = t[i] == c ? p : pos(k, t[i]);
+      if (well_shaped(v[0], v[1], v[2], v[3])) continue;
+      Tri f = detail::opposite_face(t, c);
+      if (flip23(k, f[0], f[1], f[2])) return true;
+      for (int i = 0; i < 3; ++i)
+        if (flip32(k, f[i], f[(i + 1) % 3])) return true;
+    }
+    return false;
+  };
+  double d = distance;
+  int exchanges = 0;
+  for (int attempt = 0; attempt < 12; ++attempt) {
+    Eigen::Vector3d p = p0 + d * dir;
+    if (star_ok(p)) {
+      Eigen::Map<Eigen::Vector3d>(k.position_data(c)) = p;
+      detail::heavy_validate(k, "move");
+      return d;
+    }
+    if (exchanges < 6 && exchange(p)) {
+      ++exchanges;
+      continue;  // retry the same distance in the new star
+    }
+    d *= 0.5;
+  }
+  return 0;
+}
+
+namespace detail {
+
+bool transact(Complex& k, const std::vector<SimplexIndex>& removed, const std::vector<Simplex>& added,
+              const std::vector<CellIndex>& check) {
+  thread_local std::vector<Simplex> saved;
+  thread_local std::vector<SimplexIndex> made;
+  saved.clear();
+  made.clear();
+  for (SimplexIndex s : removed) saved.push_back(k.simplex(s));
+  for (SimplexIndex s : removed) k.remove_simplex(s);
+  for (const Simplex& t : added) made.push_back(k.add_simplex(t));
+  bool ok = true;
+  for (CellIndex c : check) {
+    if (!k.alive(c)) continue;
+    if (k.incident(c).empty() || k.link_shape_3d(c) == Complex::LinkShape::Invalid) {
+      ok = false;
+      break;
+    }
+  }
+  if (ok) return true;
+  for (auto it = made.rbegin(); it != made.rend(); ++it) k.remove_simplex(*it);
+  for (const Simplex& t : saved) k.add_simplex(t);
+  return false;
+}
+
+}  // namespace detail
+}  // namespace sds::topo3d

@@ -1,0 +1,140 @@
+// Topological operations on a 3D (tetrahedral) complex, the generalisation of topology2d.h
+// (issue 5): bistellar flips, division (internal, along and away from the boundary), movement
+// by flips, death (flips down to four neighbours, then a 4-1 removal; edge collapse fallback),
+// repair of inverted tetrahedra and flip-based quality maintenance.
+#pragma once
+
+#include "complex/complex.h"
+
+#include <Eigen/Core>
+
+#include <array>
+
+namespace sds::topo3d {
+
+// Every operation checks before it mutates and returns false (changing nothing, except where
+// noted) when it cannot keep every invariant of spec §6; it never leaves the complex invalid.
+// Operations use thread-local scratch buffers: no heap allocation per operation once warm.
+
+// --- geometry ---
+// A new tetrahedron must have signed volume above kMinRelativeVolume times its longest edge cubed.
+inline constexpr double kMinRelativeVolume = 1e-7;
+bool well_shaped(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                 const Eigen::Vector3d& d);
+// The smallest of the six dihedral angles (radians) of the tetrahedron; 0 when degenerate.
+double min_dihedral(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                    const Eigen::Vector3d& d);
+double min_dihedral(const Complex& k, SimplexIndex s);
+
+// --- bistellar flips ---
+// A planned flip: the tetrahedra it removes and the ones it adds (positively oriented).
+struct Flip {
+  std::array<SimplexIndex, 4> removed{};
+  std::array<Simplex, 4> added{};
+  int n_removed = 0, n_added = 0;
+};
+// 2-3: the interior face (a,b,c), shared by tetrahedra with apexes d and e, becomes the three
+// tetrahedra around the new edge de. Refused on a boundary face, when de is already an edge, or
+// when a new tetrahedron is not well shaped (segment de misses the triangle abc).
+bool plan_flip23(const Complex& k, CellIndex a, CellIndex b, CellIndex c, Flip& out);
+// 3-2: the interior edge ab with exactly three tetrahedra around it (ring x,y,z) becomes the two
+// tetrahedra on the new face xyz. Refused when xyz is already a face or a result is not well shaped.
+bool plan_flip32(const Complex& k, CellIndex a, CellIndex b, Flip& out);
+// 4-4: the interior edge ab with exactly four tetrahedra around it (ring x0..x3, x = x0 or x2 ...)
+// is replaced by the diagonal from x to the ring vertex opposite it. Refused when that diagonal
+// is already an edge or a result is not well shaped.
+bool plan_flip44(const Complex& k, CellIndex a, CellIndex b, CellIndex x, Flip& out);
+void apply(Complex& k, const Flip& f);
+bool flip23(Complex& k, CellIndex a, CellIndex b, CellIndex c);
+bool flip32(Complex& k, CellIndex a, CellIndex b);
+bool flip44(Complex& k, CellIndex a, CellIndex b, CellIndex x);
+
+// The tetrahedra around edge ab in order: ring[i] -> ring[i+1] with (a,b,ring[i],ring[i+1]) an
+// even permutation of tets[i]. closed: an interior edge (a cycle); else a path (boundary edge,
+// ring has tets.size() + 1 cells). False if ab is not an edge or the ring is not a cycle/path.
+bool edge_ring(const Complex& k, CellIndex a, CellIndex b, std::vector<CellIndex>& ring,
+               std::vector<SimplexIndex>& tets, bool& closed);
+
+// --- division ---
+struct Division {
+  bool ok = false;
+  CellIndex fore = kNone;  // the new cell, placed along +direction (new id)
+  CellIndex aft = kNone;   // keeps the mother's slot and id
+};
+// The star of the mother is split: a set F of her link triangles, grown greedily from the one
+// the direction points at (always adding the frontier triangle whose centre lies furthest along
+// the direction, keeping F a disk), goes to the fore daughter, the rest to the aft daughter, and
+// each edge (u,v) of the interface between them becomes the tetrahedron (fore, v, u, aft). F's
+// size is |link|/2 when that is valid, else the nearest valid size (ties: the smaller F).
+// Daughters get radius r·2^(-1/3) (half the volume each) and sit at c ± δ·dir, δ the largest of
+// a few fractions of the daughter radius (capped by the nearest neighbour) for which every new
+// tetrahedron is well shaped.
+// Internal cell: the link is a sphere and the interface a cycle around the direction.
+Division divide_internal(Complex& k, CellIndex c, const Eigen::Vector3d& dir);
+// Boundary cell, along the boundary: dir is projected on the tangent plane; the link disk is cut
+// by a path between two boundary vertices; both daughters stay on the boundary.
+Division divide_boundary_along(Complex& k, CellIndex c, const Eigen::Vector3d& dir);
+// Boundary cell, away from it: dir is turned inward; F avoids the link's boundary, so the
+// interface is a cycle around the fore daughter, which becomes interior; the aft stays on the
+// boundary.
+Division divide_boundary_away(Complex& k, CellIndex c, const Eigen::Vector3d& dir);
+// Dispatch as in 2D: internal cells divide internally; boundary cells away from the boundary
+// when |dir·normal| > |dir projected on the tangent plane|, else along (each falls back to the other).
+Division divide(Complex& k, CellIndex c, const Eigen::Vector3d& dir);
+// Least resistance, as in 2D: the longest principal axis of the cell's neighbourhood (the
+// eigenvector of the largest eigenvalue of sum u u^T over the offsets u to its neighbours);
+// sign fixed (first non-zero component positive) for determinism.
+Eigen::Vector3d least_resistance_direction(const Complex& k, CellIndex c);
+Division divide(Complex& k, CellIndex c);
+// Outward unit normal at a boundary cell (area-weighted normals of its boundary faces); zero
+// for an interior cell.
+Eigen::Vector3d boundary_normal(const Complex& k, CellIndex c);
+bool on_boundary(const Complex& k, CellIndex c);
+
+// --- movement (the genome's `move`, and repair after physics) ---
+// Moves c by up to `distance` along dir. When the full move would flatten or invert a
+// tetrahedron of its star, that tetrahedron is first flipped away across its face opposite c
+// (2-3, else 3-2 on an edge of the face: c exchanges neighbours, gaining the cell beyond), up
+// to six times, then the distance is halved a few times. Returns the distance actually moved
+// (0 if none; flips already done remain, each leaving a valid complex).
+double move(Complex& k, CellIndex c, const Eigen::Vector3d& dir, double distance);
+// Removes flattened or inverted tetrahedra (signed volume not well shaped) by flips whose new
+// tetrahedra are well shaped (3-2 on their edges, 2-3 on their faces, 4-4). Returns the number
+// of such tetrahedra left (the caller then restores positions, as the 2D mesh stage does).
+int repair_inverted(Complex& k, int max_passes = 3);
+
+// --- death (the seed's Figure 27) ---
+// Internal cell: flips (3-2 on its edges with three tetrahedra around them, else 2-3 on faces
+// around its edge with the fewest) until it has four neighbours, then its four tetrahedra are
+// replaced by the one of its neighbours (a 4-1 flip); fallback: edge collapse into a neighbour
+// (nearest first) under the link condition (checked on the result: every touched link stays a
+// sphere or disk) with every resulting tetrahedron well shaped. Boundary cell: edge collapse
+// into a boundary neighbour (then any neighbour), which keeps the organism's volume; fallback:
+// removing its star outright when every neighbour's link stays a disk. On failure returns
+// false; flips already done remain (each leaves a valid complex).
+bool kill(Complex& k, CellIndex c);
+
+// --- quality maintenance ---
+struct QualityOptions {
+  double min_dihedral_deg = 18.0;  // tetrahedra below this are improved by flips
+  int max_valence = 24;            // cells above this lose edges by 3-2 flips that keep quality
+  int max_passes = 4;
+};
+struct QualityStats {
+  int flips = 0;
+  int passes = 0;
+  int below_threshold = 0;  // tetrahedra still below min_dihedral_deg afterwards
+  double min_dihedral_deg = 0;
+  int max_valence = 0;
+};
+// Deterministic sweeps in slot order: each flip (2-3, 3-2, 4-4) touching a poor tetrahedron is
+// done when it raises the smallest min-dihedral among the tetrahedra it replaces.
+QualityStats improve_quality(Complex& k, const QualityOptions& o = {});
+// Moves each interior cell towards the centre of its neighbours (all the way, else half way)
+// when that raises the smallest dihedral angle of its star: removes slivers flips cannot.
+// Returns the cells moved.
+int smooth(Complex& k, int iterations = 1);
+// Quality summary without changing anything.
+QualityStats measure_quality(const Complex& k, double threshold_deg = 18.0);
+
+}  // namespace sds::topo3d

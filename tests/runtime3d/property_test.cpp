@@ -1,0 +1,149 @@
+// Property test (issue 5): 10^5 random 3D operations — divisions in random directions (internal
+// and on the boundary), divisions without a direction, deaths, moves, flips and quality passes —
+// on random embryos, with validate_star() after every operation, validate() every 1000
+// operations and at the end of each embryo's run.
+#include "helpers.h"
+
+#include "topology3d/embryo3d.h"
+#include "topology3d/topology3d.h"
+
+#include <array>
+#include <cstdint>
+
+using namespace sds;
+using namespace sds::test3d;
+
+namespace {
+
+struct Rng {
+  std::uint64_t s;
+  std::uint64_t next() {  // splitmix64
+    std::uint64_t z = (s += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+  }
+  double uniform() { return double(next() >> 11) / double(1ull << 53); }
+  std::size_t below(std::size_t n) { return std::size_t(uniform() * double(n)); }
+  Eigen::Vector3d direction() {
+    Eigen::Vector3d d;
+    do d = Eigen::Vector3d(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5);
+    while (d.squaredNorm() < 1e-4 || d.squaredNorm() > 0.25);
+    return d.normalized();
+  }
+};
+
+enum Op { kDivide, kDivideFree, kKill, kMove, kFlip, kOps };
+const char* kOpNames[kOps] = {"divide", "divide (least resistance)", "kill", "move", "flip"};
+
+struct Tally {
+  long tried[kOps] = {}, done[kOps] = {}, boundary_divisions = 0, internal_divisions = 0, boundary_tried = 0;
+};
+
+CellIndex random_cell(const Complex& k, Rng& rng) {
+  for (;;) {
+    CellIndex c = CellIndex(rng.below(k.cell_slots()));
+    if (k.alive(c)) return c;
+  }
+}
+
+void check_local(const Complex& k, const std::vector<CellIndex>& touched, long op, const char* what) {
+  auto v = k.validate_star(touched.data(), touched.size());
+  if (!v.empty()) {
+    INFO("operation " << op << " (" << what << ") broke the complex:\n" << joined(v));
+    REQUIRE(v.empty());
+  }
+}
+
+void run(Complex k, std::uint64_t seed, long ops, Tally& t) {
+  Rng rng{seed};
+  std::vector<CellIndex> touched;
+  for (long i = 0; i < ops; ++i) {
+    double r = rng.uniform();
+    Op op = r < 0.40 ? kDivide : r < 0.45 ? kDivideFree : r < 0.72 ? kKill : r < 0.82 ? kMove : kFlip;
+    if (k.cell_count() > 1500 && (op == kDivide || op == kDivideFree)) op = kKill;
+    if (k.cell_count() < 120 && op == kKill) op = kDivide;
+    CellIndex c = random_cell(k, rng);
+    touched.clear();
+    ++t.tried[op];
+    bool ok = false;
+    switch (op) {
+      case kDivide:
+      case kDivideFree: {
+        bool boundary = topo3d::on_boundary(k, c);
+        t.boundary_tried += boundary;
+        topo3d::Division d = op == kDivide ? topo3d::divide(k, c, rng.direction()) : topo3d::divide(k, c);
+        ok = d.ok;
+        if (ok) {
+          touched = {d.fore, d.aft};
+          (boundary ? t.boundary_divisions : t.internal_divisions)++;
+        }
+        break;
+      }
+      case kKill:
+        touched = k.neighbours(c);
+        ok = topo3d::kill(k, c);
+        break;
+      case kMove:
+        ok = topo3d::move(k, c, rng.direction(), 0.3 * k.radius(c)) > 0;
+        touched = {c};
+        break;
+      case kFlip: {
+        SimplexIndex s = k.incident(c)[rng.below(k.incident(c).size())];
+        const Simplex tet = k.simplex(s);
+        touched.assign(tet.begin(), tet.end());
+        std::size_t kind = rng.below(3), a = rng.below(4), b = (a + 1 + rng.below(3)) % 4;
+        if (kind == 0) {
+          CellIndex f[3];
+          int m = 0;
+          for (std::size_t j = 0; j < 4; ++j)
+            if (j != a) f[m++] = tet[j];
+          ok = topo3d::flip23(k, f[0], f[1], f[2]);
+        } else if (kind == 1) {
+          ok = topo3d::flip32(k, tet[a], tet[b]);
+        } else {
+          CellIndex x = kNone;
+          for (std::size_t j = 0; j < 4; ++j)
+            if (j != a && j != b) x = tet[j];
+          ok = topo3d::flip44(k, tet[a], tet[b], x);
+        }
+        break;
+      }
+      case kOps: break;
+    }
+    if (ok) ++t.done[op];
+    check_local(k, touched, i, kOpNames[op]);
+    // There is no physics here to relax the tissue after divisions, so a smoothing pass and a
+    // quality pass stand in for it now and then (both are checked by the full validate()).
+    if ((i + 1) % 500 == 0) topo3d::smooth(k, 1);
+    if ((i + 1) % 2000 == 0) topo3d::improve_quality(k, {18.0, 24, 1});
+    if ((i + 1) % 1000 == 0) REQUIRE_VALID(k);
+  }
+  REQUIRE_VALID(k);
+}
+
+}  // namespace
+
+TEST_CASE("10^5 random 3D operations keep every invariant", "[runtime3d][property]") {
+  Tally t;
+  const long per_embryo = 25000;
+  run(mesh3d::sphere(1.5, 400), 1, per_embryo, t);
+  run(mesh3d::box(2.0, 1.5, 1.0, 400), 2, per_embryo, t);
+  run(mesh3d::ellipsoid(2.0, 1.0, 0.8, 400), 3, per_embryo, t);
+  run(mesh3d::sphere(1.0, 150), 4, per_embryo, t);
+  long total = 0;
+  for (int op = 0; op < kOps; ++op) {
+    total += t.tried[op];
+    WARN(kOpNames[op] << ": " << t.done[op] << " of " << t.tried[op]);
+  }
+  WARN("divisions: " << t.internal_divisions << " internal, " << t.boundary_divisions << " of " << t.boundary_tried
+                      << " on the boundary");
+  CHECK(total >= 100000);
+  // The operations really happen (a test of no-ops would prove nothing).
+  CHECK(t.done[kDivide] > 0.85 * t.tried[kDivide]);
+  CHECK(t.done[kDivideFree] > 0.85 * t.tried[kDivideFree]);
+  CHECK(t.done[kKill] > 0.75 * t.tried[kKill]);
+  CHECK(t.done[kMove] > 0.5 * t.tried[kMove]);
+  CHECK(t.done[kFlip] > 0.05 * t.tried[kFlip]);
+  CHECK(t.boundary_divisions > 1000);
+}

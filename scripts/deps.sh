@@ -7,6 +7,7 @@ PKGS=(
   llvm-19 llvm-19-dev clang-19 libclang-rt-19-dev
   libeigen3-dev catch2 libcli11-dev libfmt-dev nlohmann-json3-dev libbenchmark-dev
   libcairo2-dev pkg-config
+  libtet1.5-dev  # TetGen: the 3D embryos (runtime/topology3d/embryo3d.cpp)
   blender  # headless second reader of the surface PLY files (tests/surface, blender -b --python)
 )
 missing=()

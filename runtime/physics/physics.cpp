@@ -234,9 +234,96 @@ double Physics<Dim>::stiffness_bound(const Bodies<Dim>& bodies, const Connectivi
 }
 
 template <int Dim>
+void Physics<Dim>::gathered_forces(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
+                                   const Params& params, std::vector<double>* row) {
+  constexpr int C = Dim + 1;
+  const std::size_t n = bodies.mass.size(), edges = connectivity.edges.size();
+  const std::size_t simplices = connectivity.simplices.size();
+  const double root_dim = std::sqrt(static_cast<double>(Dim));
+  edge_force_.resize(edges * Dim);
+  edge_ok_.resize(edges);
+  corner_force_.resize(simplices * C * Dim);
+  if (row) {
+    edge_row_.resize(edges);
+    corner_row_.resize(simplices * C);
+    row->resize(n);
+  }
+  // Per edge and per simplex: exactly the terms elastic_forces() adds.
+  for_chunks(runner, chunk_count(edges), [&](std::size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, edges);
+    for (std::size_t i = r.begin; i < r.end; ++i) {
+      const auto& e = connectivity.edges[i];
+      const Vec<Dim> d = sub<Dim>(load<Dim>(bodies.position, e[1]), load<Dim>(bodies.position, e[0]));
+      const double length = norm<Dim>(d);
+      const double rest_length = bodies.radius[e[0]] + bodies.radius[e[1]];
+      if (row) {
+        const double across = length > 0 ? std::abs(1 - rest_length / length) : 1e6;
+        edge_row_[i] = 2 * 2 * params.kd * std::max(1.0, across) * root_dim;
+      }
+      edge_ok_[i] = length > 0;
+      const double scale = length > 0 ? 2 * params.kd * (length - rest_length) / length : 0.0;
+      for (int k = 0; k < Dim; ++k) edge_force_[i * Dim + k] = scale * d[k];
+    }
+  });
+  for_chunks(runner, chunk_count(simplices), [&](std::size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, simplices);
+    for (std::size_t s = r.begin; s < r.end; ++s) {
+      const auto& simplex = connectivity.simplices[s];
+      const Measure<Dim> m = measure(corners<Dim>(bodies, simplex));
+      const double scale = -2 * params.kv * (m.value - rest_[s]);
+      for (int v = 0; v < C; ++v)
+        for (int k = 0; k < Dim; ++k) corner_force_[(s * C + v) * Dim + k] = scale * m.gradient[v][k];
+      if (row) {
+        double g_sum = 0;
+        for (int v = 0; v < C; ++v)
+          for (int k = 0; k < Dim; ++k) g_sum += std::abs(m.gradient[v][k]);
+        const double curvature = Dim == 2 ? 1.0 : m.longest_edge;
+        for (int v = 0; v < C; ++v) {
+          double g_max = 0;
+          for (int k = 0; k < Dim; ++k) g_max = std::max(g_max, std::abs(m.gradient[v][k]));
+          corner_row_[s * C + v] = 2 * params.kv * (g_max * g_sum + std::abs(m.value - rest_[s]) * curvature);
+        }
+      }
+    }
+  });
+  // Per cell, in the serial pass's order: the active force, its edges, its simplices.
+  for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, n);
+    for (std::size_t i = r.begin; i < r.end; ++i) {
+      double f[Dim], rows = 0;
+      for (int k = 0; k < Dim; ++k) f[k] = bodies.active_force[k].empty() ? 0.0 : bodies.active_force[k][i];
+      for (std::int32_t j = connectivity.cell_edge_start[i]; j < connectivity.cell_edge_start[i + 1]; ++j) {
+        const std::int32_t item = connectivity.cell_edges[static_cast<std::size_t>(j)];
+        const auto e = static_cast<std::size_t>(item >> 1);
+        if (row) rows += edge_row_[e];
+        if (!edge_ok_[e]) continue;
+        for (int k = 0; k < Dim; ++k) {
+          if (item & 1)
+            f[k] -= edge_force_[e * Dim + k];
+          else
+            f[k] += edge_force_[e * Dim + k];
+        }
+      }
+      for (std::int32_t j = connectivity.cell_simplex_start[i]; j < connectivity.cell_simplex_start[i + 1]; ++j) {
+        const auto corner = static_cast<std::size_t>(connectivity.cell_simplices[static_cast<std::size_t>(j)]);
+        for (int k = 0; k < Dim; ++k) f[k] += corner_force_[corner * Dim + k];
+        if (row) rows += corner_row_[corner];
+      }
+      for (int k = 0; k < Dim; ++k) force_[k][i] = f[k];
+      if (row) (*row)[i] = rows;
+    }
+  });
+}
+
+template <int Dim>
 void Physics<Dim>::total_forces(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
                                 const Params& params, std::vector<double>* row) {
   const std::size_t n = bodies.mass.size();
+  if (runner != nullptr && !connectivity.cell_edge_start.empty() && !connectivity.cell_simplex_start.empty()) {
+    for (int k = 0; k < Dim; ++k) force_[k].resize(n);
+    gathered_forces(bodies, connectivity, params, row);
+    return;
+  }
   for (int k = 0; k < Dim; ++k) {
     if (bodies.active_force[k].empty())
       force_[k].assign(n, 0.0);

@@ -7,6 +7,8 @@
 #include <span>
 #include <vector>
 
+#include "sim/parallel.h"
+
 namespace sds::physics {
 
 // The cells' state as structure-of-arrays views; Dim = 2 (x, y) or 3 (x, y, z).
@@ -25,6 +27,12 @@ template <int Dim>
 struct Connectivity {
   std::span<const std::array<std::int32_t, 2>> edges;
   std::span<const std::array<std::int32_t, Dim + 1>> simplices;
+  // Optional incidence for the parallel force pass: cell i's edges in increasing edge order,
+  // cell_edges[cell_edge_start[i] .. cell_edge_start[i + 1]), each 2·edge + (1 if i is the
+  // edge's second cell), and its simplices in increasing order, cell_simplices[...], each
+  // (Dim + 1)·simplex + corner. With both and a runner, forces are computed per edge and per
+  // simplex and gathered per cell in the order the serial pass adds them: the same bits.
+  std::span<const std::int32_t> cell_edge_start, cell_edges, cell_simplex_start, cell_simplices;
 };
 
 struct Params {
@@ -76,14 +84,24 @@ class Physics {
   static double stiffness_bound(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
                                 const Params& params);
 
+  // Threads for the force pass (used with the Connectivity's incidence; nullptr: serial).
+  ChunkRunner* runner = nullptr;
+
  private:
   // force_ = active + elastic forces; with row, also the stiffness bound's row sums.
   void total_forces(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params,
                     std::vector<double>* row = nullptr);
+  // The same, per edge and per simplex on the runner's threads, then gathered per cell.
+  void gathered_forces(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params,
+                       std::vector<double>* row);
 
   std::array<std::vector<double>, Dim> force_;
   std::vector<double> rest_;  // preferred measure of every simplex (radii are fixed in a step)
   std::vector<double> row_;   // per-cell Gershgorin row sums
+  // Scratch of the parallel pass: per edge (Dim force components, row term, length > 0),
+  // per simplex corner (Dim force components, row term).
+  std::vector<double> edge_force_, edge_row_, corner_force_, corner_row_;
+  std::vector<std::uint8_t> edge_ok_;
 };
 
 extern template class Physics<2>;

@@ -71,6 +71,30 @@ void Adjacency::build(const Complex& k) {
     row_start[i + 1] = static_cast<std::int32_t>(neighbour.size());
     max_valence = std::max(max_valence, static_cast<int>(scratch_.size()));
   }
+  // Each edge (a, b) in both rows: rows are sorted by neighbour, and a's neighbours below a
+  // come before those above, so a row lists its edges in increasing edge order.
+  cell_edges.resize(neighbour.size());
+  for (std::size_t e = 0; e < edges.size(); ++e) {
+    const auto [a, b] = edges[e];
+    const auto item = static_cast<std::int32_t>(2 * e);
+    std::int32_t j = row_start[static_cast<std::size_t>(a)];
+    while (neighbour[static_cast<std::size_t>(j)] != b) ++j;
+    cell_edges[static_cast<std::size_t>(j)] = item;
+    j = row_start[static_cast<std::size_t>(b)];
+    while (neighbour[static_cast<std::size_t>(j)] != a) ++j;
+    cell_edges[static_cast<std::size_t>(j)] = item + 1;
+  }
+  // Triangles per cell by a counting sort: increasing triangle order within each cell.
+  triangle_start.assign(n + 1, 0);
+  for (const auto& t : triangles)
+    for (std::int32_t v : t) ++triangle_start[static_cast<std::size_t>(v) + 1];
+  for (std::size_t i = 0; i < n; ++i) triangle_start[i + 1] += triangle_start[i];
+  cell_triangles.resize(3 * triangles.size());
+  fill_.assign(triangle_start.begin(), triangle_start.end() - 1);
+  for (std::size_t t = 0; t < triangles.size(); ++t)
+    for (int corner = 0; corner < 3; ++corner)
+      cell_triangles[static_cast<std::size_t>(fill_[static_cast<std::size_t>(triangles[t][static_cast<std::size_t>(corner)])]++)] =
+          static_cast<std::int32_t>(3 * t + static_cast<std::size_t>(corner));
 }
 
 }  // namespace sds

@@ -23,6 +23,12 @@ struct Adjacency {
   std::vector<std::array<std::int32_t, 2>> edges, opposite;
   std::vector<std::array<std::int32_t, 2>> boundary_edges;  // the edges with one triangle, same order
   std::vector<std::uint8_t> on_boundary;                    // per compact cell
+  // Per cell, for gathering per-edge and per-triangle terms (physics::Connectivity):
+  // its edges in increasing edge order as 2·edge + (1 if the cell is the edge's b), in the
+  // layout of row_start (the k-th neighbour's edge), and its triangles in increasing order
+  // as 3·triangle + corner.
+  std::vector<std::int32_t> cell_edges;
+  std::vector<std::int32_t> triangle_start, cell_triangles;
   int max_valence = 0;
 
   std::size_t cells() const { return live.size(); }
@@ -34,6 +40,7 @@ struct Adjacency {
     std::int32_t cell, left, right;
   };
   std::vector<Near> scratch_;
+  std::vector<std::int32_t> fill_;
 };
 
 }  // namespace sds

@@ -35,6 +35,8 @@ Simulation::Simulation(GenomeSpec genome, Organism organism, int threads)
       threads_(std::max(1, threads)) {
   org_.resize(genome_.proteins.size(), genome_.states.size(), genome_.genes.size());
   diffuser_.runner = pool_.get();
+  // With one thread the serial force pass is cheaper (same bits either way).
+  physics2_.runner = threads_ > 1 ? pool_.get() : nullptr;
 }
 
 bool Simulation::fail(const char* stage, const std::string& msg, int64_t cell_slot) {
@@ -355,12 +357,14 @@ bool Simulation::stage_physics() {
   before_physics_.resize(coordinates);
   if (coordinates) std::copy(k.position_data(0), k.position_data(0) + coordinates, before_physics_.begin());
   physics::Bodies<2> bodies{{cx_, cy_}, {cvx_, cvy_}, cmass_, cradius_, {cfx_, cfy_}};
-  physics::Connectivity<2> conn{adj_.edges, adj_.triangles};
+  physics::Connectivity<2> conn{adj_.edges,      adj_.triangles,     adj_.row_start,
+                                adj_.cell_edges, adj_.triangle_start, adj_.cell_triangles};
   physics::Params params;
   params.kd = genome_.spring;
   params.kv = genome_.volume;
   params.damping = genome_.damping;
   physics::StepReport rep = physics2_.step(bodies, conn, params, genome_.dt);
+  physics_substeps_ += rep.substeps;
   if (rep.capped) return fail("physics", "the integrator needed more than its maximum number of sub-steps");
   // Collisions: boundary cells that entered a non-adjacent part of the
   // organism are pushed back out (momentum-conserving, spatial hashing).

@@ -85,6 +85,8 @@ class Simulation {
     int64_t solves = 0, iterations = 0;
   };
   const DiffusionStats& diffusion_stats() const { return diffusion_stats_; }
+  // Physics sub-steps summed over the steps (the stiffness bound decides how many).
+  int64_t physics_substeps() const { return physics_substeps_; }
   // Last computed field values per cell slot ([field][slot]).
   const std::vector<std::vector<double>>& fields() const { return field_; }
 
@@ -139,6 +141,7 @@ class Simulation {
   SimError error_;
   StageTimes times_;
   DiffusionStats diffusion_stats_;
+  int64_t physics_substeps_ = 0;
 
   // Kernel inputs (snapshots) and outputs, sized to the cell slots.
   std::vector<double> x_, y_, z_, volume_, radius_;

@@ -93,6 +93,20 @@ TEST_CASE("Adjacency agrees with the complex: neighbours, boundary, edges and th
       }
     }
     CHECK(boundary_edges == adj.boundary_edges.size());
+    // Per-cell incidence: the k-th neighbour's edge, and the triangles in increasing order.
+    for (std::size_t i = 0; i < adj.cells(); ++i) {
+      for (std::int32_t j = adj.row_start[i]; j < adj.row_start[i + 1]; ++j) {
+        const auto& edge = adj.edges[static_cast<std::size_t>(adj.cell_edges[j] >> 1)];
+        CHECK(edge[adj.cell_edges[j] & 1] == static_cast<std::int32_t>(i));
+        CHECK(edge[1 - (adj.cell_edges[j] & 1)] == adj.neighbour[j]);
+      }
+      for (std::int32_t j = adj.triangle_start[i]; j < adj.triangle_start[i + 1]; ++j) {
+        CHECK(adj.triangles[static_cast<std::size_t>(adj.cell_triangles[j] / 3)][adj.cell_triangles[j] % 3] ==
+              static_cast<std::int32_t>(i));
+        if (j > adj.triangle_start[i]) CHECK(adj.cell_triangles[j - 1] < adj.cell_triangles[j]);
+      }
+    }
+    CHECK(adj.triangle_start.back() == static_cast<std::int32_t>(3 * adj.triangles.size()));
     CHECK(boundary_edges > 0);
   }
 }

@@ -74,6 +74,7 @@ int main(int argc, char** argv) {
   double budget = argc > 1 ? std::atof(argv[1]) : 2.0;  // seconds per measurement
   int64_t max_cells = argc > 2 ? std::atoll(argv[2]) : 1000000;
   int threads = argc > 3 ? std::atoi(argv[3]) : 2;
+  int64_t min_cells = argc > 4 ? std::atoll(argv[4]) : 1000;
   std::string root = SDS_SOURCE_DIR;
   struct Case { const char* name; std::string path; };
   std::vector<Case> cases = {{"segmentation (no divisions)", root + "/examples/segmentation.genome"},
@@ -89,9 +90,9 @@ int main(int argc, char** argv) {
   std::printf("threads: %d; diff: the diffusion solver's memory traffic (bytes counted per pass, see diffusion.h) "
               "per second, and as a fraction of the triad bandwidth; it/solve: CG iterations per protein solve\n",
               threads);
-  std::printf("%-28s %9s %7s %12s %9s %9s %8s %8s %8s %8s %8s %8s %8s %7s %7s\n", "genome", "cells", "steps",
+  std::printf("%-28s %9s %7s %12s %9s %9s %8s %8s %8s %8s %8s %8s %8s %7s %7s %7s\n", "genome", "cells", "steps",
               "cell-steps/s", "ns/cell", "B/cell", "kernel%", "protein%", "growth%", "action%", "physic%", "mesh%",
-              "diffGB/s", "of bw", "it/solve");
+              "diffGB/s", "of bw", "it/solve", "substep");
   std::string json = "{\"bench\":\"step\",\"threads\":" + std::to_string(threads) +
                      ",\"bandwidth_gbps\":" + std::to_string(bw) + ",\"results\":[";
   std::vector<std::pair<int64_t, double>> seg_cost;
@@ -100,7 +101,7 @@ int main(int argc, char** argv) {
   for (const Case& c : cases) {
     Prepared p = prepare(c.path);
     auto ck = jit->compile(p.kernel, &err);
-    for (int64_t n = 1000; n <= max_cells; n *= 10) {
+    for (int64_t n = min_cells; n <= max_cells; n *= 10) {
       model::Model m = p.model;
       m.shape.kind = model::ShapeKind::Disk;
       m.shape.cells = n;
@@ -119,6 +120,7 @@ int main(int argc, char** argv) {
       double bytes_per_cell = (rss_bytes() - rss0) / static_cast<double>(cells0);
       StageTimes before = sim.times();
       Simulation::DiffusionStats diff0 = sim.diffusion_stats();
+      const int64_t substeps0 = sim.physics_substeps();
       int64_t steps = 0, cell_steps = 0;
       auto t0 = Clock::now();
       while (seconds_since(t0) < budget || steps < 2) {
@@ -146,11 +148,12 @@ int main(int argc, char** argv) {
       int64_t solves = diff1.solves - diff0.solves;
       double it_per_solve = solves ? static_cast<double>(diff1.iterations - diff0.iterations) / static_cast<double>(solves) : 0;
       if (c.path.find("segmentation") != std::string::npos) seg_cost.push_back({cells0, ns_per_cell});
-      std::printf("%-28s %9lld %7lld %12.4g %9.1f %9.0f %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %8.2f %6.0f%% %7.1f\n",
+      const double substeps = static_cast<double>(sim.physics_substeps() - substeps0) / static_cast<double>(steps);
+      std::printf("%-28s %9lld %7lld %12.4g %9.1f %9.0f %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %8.2f %6.0f%% %7.1f %7.1f\n",
                   c.name, static_cast<long long>(cells0), static_cast<long long>(steps), rate, ns_per_cell,
                   bytes_per_cell, 100 * stage[0] / sum, 100 * stage[1] / sum, 100 * stage[2] / sum,
                   100 * stage[3] / sum, 100 * stage[4] / sum, 100 * stage[5] / sum, diff_gbps, 100 * diff_gbps / bw,
-                  it_per_solve);
+                  it_per_solve, substeps);
       std::fflush(stdout);
       char buf[900];
       std::snprintf(buf, sizeof buf,
@@ -158,11 +161,11 @@ int main(int argc, char** argv) {
                     "\"ns_per_cell_step\":%.4g,\"bytes_per_cell\":%.0f,\"stage_seconds\":{\"kernel\":%.4g,\"proteins\":%.4g,"
                     "\"growth\":%.4g,\"actions\":%.4g,\"physics\":%.4g,\"mesh\":%.4g},\"diffusion\":{\"solve_seconds\":%.4g,"
                     "\"update_seconds\":%.4g,\"bytes\":%.6g,\"gbps\":%.4g,\"fraction_of_bandwidth\":%.4g,"
-                    "\"iterations_per_solve\":%.3g}}",
+                    "\"iterations_per_solve\":%.3g},\"physics_substeps_per_step\":%.3g}",
                     first ? "" : ",", c.name, static_cast<long long>(cells0), view.organism().complex.cell_count(),
                     static_cast<long long>(steps), rate, ns_per_cell, bytes_per_cell, stage[0], stage[1], stage[2],
                     stage[3], stage[4], stage[5], diff_s, diff1.update_seconds - diff0.update_seconds, diff_bytes,
-                    diff_gbps, diff_gbps / bw, it_per_solve);
+                    diff_gbps, diff_gbps / bw, it_per_solve, substeps);
       json += buf;
       first = false;
     }

@@ -153,6 +153,17 @@ TEST_CASE("PLY binary and ASCII read back with the frame's vertices, colours and
   CHECK(colours[lowest].r == Approx(io::kViridis[0].r));
 }
 
+TEST_CASE("surface frames are deterministic: the same organism gives the same bytes", "[surface][io3d]") {
+  TempDir dir;
+  const io::SurfaceFrame a = ball_frame(2), b = ball_frame(2);
+  REQUIRE(io::write_ply(a, dir.path / "a.ply"));
+  REQUIRE(io::write_ply(b, dir.path / "b.ply"));
+  CHECK(slurp(dir.path / "a.ply") == slurp(dir.path / "b.ply"));
+  REQUIRE(io::write_obj(a, dir.path / "a.obj"));
+  REQUIRE(io::write_obj(b, dir.path / "b.obj"));
+  CHECK(slurp(dir.path / "a.obj") == slurp(dir.path / "b.obj"));
+}
+
 TEST_CASE("OBJ has coloured vertices, normals and 1-based faces", "[surface][io3d]") {
   TempDir dir;
   const io::SurfaceFrame f = ball_frame();

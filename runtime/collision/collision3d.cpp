@@ -108,7 +108,9 @@ bool in_tetrahedron(const Vec& p, const std::array<Vec, 4>& t, std::array<double
   if (volume == 0 || !std::isfinite(volume)) return false;
   const double v1 = dot(q, cd), v2 = dot(b, cross(q, d)), v3 = dot(b, cross(c, q));
   const double v0 = volume - v1 - v2 - v3;
-  if (volume > 0 ? (v0 < 0 || v1 < 0 || v2 < 0 || v3 < 0) : (v0 > 0 || v1 > 0 || v2 > 0 || v3 > 0)) return false;
+  // Written so that a NaN coordinate is outside.
+  const bool inside = volume > 0 ? (v0 >= 0 && v1 >= 0 && v2 >= 0 && v3 >= 0) : (v0 <= 0 && v1 <= 0 && v2 <= 0 && v3 <= 0);
+  if (!inside) return false;
   const double inv = 1 / volume;
   weights = {v0 * inv, v1 * inv, v2 * inv, v3 * inv};
   return true;
@@ -367,6 +369,13 @@ std::int32_t Detector3::first_crossing(const Mesh3& mesh, std::int32_t v, const 
     if (adjacent_triangle(v, tri)) return;
     s = sp, best = static_cast<std::int32_t>(f);
   };
+  const double limit = kGridLimit * h_;
+  bool on_grid = true;
+  for (int d = 0; d < 3; ++d) on_grid = on_grid && std::abs(p[d]) < limit && std::abs(q[d]) < limit;
+  if (!on_grid) {  // a cell far away or not a number: no grid cells to visit, test them all
+    for (std::uint32_t f = 0; f < boundary_.size(); ++f) consider(f);
+    return best;
+  }
   const std::int32_t i0 = floor_cell(std::min(p[0], q[0])), i1 = floor_cell(std::max(p[0], q[0]));
   const std::int32_t j0 = floor_cell(std::min(p[1], q[1])), j1 = floor_cell(std::max(p[1], q[1]));
   const std::int32_t k0 = floor_cell(std::min(p[2], q[2])), k1 = floor_cell(std::max(p[2], q[2]));

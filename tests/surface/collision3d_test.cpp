@@ -8,6 +8,7 @@
 #include <catch2/catch.hpp>
 
 #include <atomic>
+#include <limits>
 #include <numeric>
 #include <set>
 
@@ -149,6 +150,36 @@ TEST_CASE("a sprawling organism is hashed, and the contacts are the same as on a
   for (std::size_t i = 0; i < contacts.size(); ++i) {
     CHECK(near_contacts[i].vertex == contacts[i].vertex);
     CHECK(near_contacts[i].nx == Approx(contacts[i].nx).margin(1e-9));
+  }
+}
+
+TEST_CASE("a cell that is not a number or exploded far away hides no other contact", "[collision3d]") {
+  const TetBody clean = random_mesh(1);
+  const auto expected = reference(clean, Adjacency::one_ring);
+  // Two cells of tetrahedra that penetrate nothing: find them by the reference on the clean mesh.
+  std::vector<char> touched(clean.size(), 0);
+  for (std::size_t v = 0; v < clean.size(); ++v)
+    if (expected[v] >= 0) {
+      touched[v] = 1;
+      for (std::int32_t c : clean.tets[expected[v]]) touched[c] = 1;
+    }
+  std::vector<std::int32_t> quiet;
+  for (std::size_t v = 0; v < clean.size() && quiet.size() < 2; ++v)
+    if (!touched[v]) quiet.push_back(static_cast<std::int32_t>(v));
+  REQUIRE(quiet.size() == 2);
+  std::array<double, 4> w;
+  CHECK_FALSE(collision::in_tetrahedron({std::nan(""), 0.1, 0.1}, {{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}}, w));
+  for (double bad : {std::nan(""), 1e300, std::numeric_limits<double>::infinity()}) {
+    TetBody b = clean;
+    b.x[quiet[0]] = bad;
+    b.z[quiet[1]] = -bad;
+    collision::Detector3 detector;
+    detector.detect(mesh_of(b));
+    INFO("bad coordinate " << bad);
+    for (std::size_t v = 0; v < b.size(); ++v)
+      if (expected[v] >= 0) CHECK(detector.penetrated()[v] >= 0);
+    CHECK(detector.contacts().size() == count_penetrating(expected));
+    for (const auto& c : detector.contacts()) CHECK(std::isfinite(c.depth));
   }
 }
 

@@ -25,6 +25,7 @@ struct LinkTri {
   Tri v;             // oriented outward from the mother
   SimplexIndex tet;  // the mother's tetrahedron it comes from
   int nb[3];         // the link triangle across edge (v[j], v[j+1]); -1 on the link's boundary
+  int lv[3];         // local ids of v (positions in Scratch::verts)
   double score;      // how far along the direction its centre lies (cosine)
 };
 
@@ -41,7 +42,7 @@ struct Scratch {
   std::vector<int> order;  // the greedy growth order of F
   std::vector<Tri> fore_link, aft_link;
   std::vector<Simplex> plan;
-  std::vector<SimplexIndex> star;
+  bool boundary = false;  // the link has boundary edges: c is on the organism's boundary
 };
 
 Scratch& scratch() {
@@ -53,20 +54,18 @@ int local(const Scratch& w, CellIndex c) {
   return int(std::lower_bound(w.verts.begin(), w.verts.end(), c) - w.verts.begin());
 }
 
-// The mother's link with triangle adjacency and scores; false if it is not a manifold surface.
-bool build_link(const Complex& k, CellIndex c, const Eigen::Vector3d& dir, Scratch& w) {
+// The mother's link with triangle adjacency; false if an edge of it is in 3+ triangles.
+bool build_link(const Complex& k, CellIndex c, Scratch& w) {
   w.tris.clear();
   w.edges.clear();
   w.verts.clear();
-  const Eigen::Vector3d pc = pos(k, c);
+  w.boundary = false;
   for (SimplexIndex s : k.incident(c)) {
     LinkTri t;
     t.v = detail::opposite_face(k.simplex(s), c);
     t.tet = s;
     t.nb[0] = t.nb[1] = t.nb[2] = -1;
-    Eigen::Vector3d m = (pos(k, t.v[0]) + pos(k, t.v[1]) + pos(k, t.v[2])) / 3.0 - pc;
-    double l = m.norm();
-    t.score = l > 0 ? m.dot(dir) / l : 0;
+    t.score = 0;
     for (int j = 0; j < 3; ++j) {
       CellIndex a = t.v[j], b = t.v[(j + 1) % 3];
       w.edges.push_back({std::min(a, b), std::max(a, b), int(w.tris.size()), j});
@@ -77,6 +76,8 @@ bool build_link(const Complex& k, CellIndex c, const Eigen::Vector3d& dir, Scrat
   if (w.tris.empty()) return false;
   std::sort(w.verts.begin(), w.verts.end());
   w.verts.erase(std::unique(w.verts.begin(), w.verts.end()), w.verts.end());
+  for (LinkTri& t : w.tris)
+    for (int j = 0; j < 3; ++j) t.lv[j] = local(w, t.v[j]);
   std::sort(w.edges.begin(), w.edges.end(), [](const Scratch::Edge& x, const Scratch::Edge& y) {
     return x.lo != y.lo ? x.lo < y.lo : x.hi != y.hi ? x.hi < y.hi : x.tri < y.tri;
   });
@@ -84,6 +85,7 @@ bool build_link(const Complex& k, CellIndex c, const Eigen::Vector3d& dir, Scrat
     for (j = i + 1; j < w.edges.size() && w.edges[j].lo == w.edges[i].lo && w.edges[j].hi == w.edges[i].hi; ++j) {
     }
     if (j - i > 2) return false;
+    if (j - i == 1) w.boundary = true;
     if (j - i == 2) {
       const auto &e = w.edges[i], &f = w.edges[i + 1];
       w.tris[e.tri].nb[e.j] = f.tri;
@@ -91,6 +93,31 @@ bool build_link(const Complex& k, CellIndex c, const Eigen::Vector3d& dir, Scrat
     }
   }
   return true;
+}
+
+void score_link(const Complex& k, CellIndex c, const Eigen::Vector3d& dir, Scratch& w) {
+  const Eigen::Vector3d pc = pos(k, c);
+  for (LinkTri& t : w.tris) {
+    Eigen::Vector3d m = (pos(k, t.v[0]) + pos(k, t.v[1]) + pos(k, t.v[2])) / 3.0 - pc;
+    double l = m.norm();
+    t.score = l > 0 ? m.dot(dir) / l : 0;
+  }
+}
+
+// Outward normal from the link's boundary edges: edge (u, v) of link triangle (u, v, w) is the
+// boundary face (c, u, v), whose outward side is away from w.
+Eigen::Vector3d link_boundary_normal(const Complex& k, CellIndex c, const Scratch& w) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  const Eigen::Vector3d pc = pos(k, c);
+  for (const LinkTri& t : w.tris)
+    for (int j = 0; j < 3; ++j) {
+      if (t.nb[j] >= 0) continue;
+      Eigen::Vector3d n = (pos(k, t.v[j]) - pc).cross(pos(k, t.v[(j + 1) % 3]) - pc);
+      if (n.dot(pos(k, t.v[(j + 2) % 3]) - pc) > 0) n = -n;
+      sum += 0.5 * n;
+    }
+  double l = sum.norm();
+  return l > 0 ? Eigen::Vector3d(sum / l) : Eigen::Vector3d::Zero();
 }
 
 // Grows F greedily from the triangle furthest along the direction, keeping it a disk, and
@@ -107,7 +134,7 @@ void grow(Scratch& w, Mode mode) {
   };
   auto add = [&](int t) {
     w.in_f[t] = 1;
-    for (CellIndex v : w.tris[t].v) ++w.vin[local(w, v)];
+    for (int lv : w.tris[t].lv) ++w.vin[lv];
     w.order.push_back(t);
   };
   int seed = -1;
@@ -125,7 +152,7 @@ void grow(Scratch& w, Mode mode) {
         if (x.nb[j] >= 0 && w.in_f[x.nb[j]]) ++shared, edge = j;
       if (shared == 0 || shared == 3) continue;
       // One shared edge: the opposite corner must be new to F, or F would pinch there.
-      if (shared == 1 && w.vin[local(w, x.v[(edge + 2) % 3])] > 0) continue;
+      if (shared == 1 && w.vin[x.lv[(edge + 2) % 3]] > 0) continue;
       if (best < 0 || x.score > w.tris[best].score) best = t;
     }
     if (best < 0) break;
@@ -156,6 +183,11 @@ bool plan_split(Scratch& w, int f, Mode mode) {
     }
   }
   if (w.plan.empty()) return false;
+  // Internal: grow() keeps F a disk (one shared edge and a new corner, or two shared edges
+  // closing a corner), so the fore link (F coned over its boundary cycle) is a sphere, and so
+  // is the aft link (the complement of a disk in a sphere is a disk). On the boundary the
+  // result depends on where F meets the link's boundary, so both links are classified.
+  if (mode == Mode::Internal) return true;
   Shape fs = classify_surface(w.fore_link.data(), w.fore_link.size());
   Shape as = classify_surface(w.aft_link.data(), w.aft_link.size());
   switch (mode) {
@@ -205,11 +237,11 @@ Division realise(Complex& k, CellIndex c, Scratch& w, const Eigen::Vector3d& dir
   return {};
 }
 
-Division divide_with(Complex& k, CellIndex c, const Eigen::Vector3d& direction, Mode mode) {
-  if (!k.alive(c) || !(direction.squaredNorm() > 0) || !std::isfinite(direction.squaredNorm())) return {};
+// Divides c with its link already in w (build_link).
+Division divide_with(Complex& k, CellIndex c, Scratch& w, const Eigen::Vector3d& direction, Mode mode) {
+  if (!(direction.squaredNorm() > 0) || !std::isfinite(direction.squaredNorm())) return {};
   const Eigen::Vector3d dir = direction.normalized();
-  Scratch& w = scratch();
-  if (!build_link(k, c, dir, w)) return {};
+  score_link(k, c, dir, w);
   grow(w, mode);
   const int n = int(w.tris.size());
   const int grown = int(w.order.size());
@@ -235,62 +267,63 @@ bool on_boundary(const Complex& k, CellIndex c) {
 }
 
 Eigen::Vector3d boundary_normal(const Complex& k, CellIndex c) {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  if (!k.alive(c)) return sum;
-  const Eigen::Vector3d pc = pos(k, c);
-  for (SimplexIndex s : k.incident(c)) {
-    const Simplex& t = k.simplex(s);
-    for (int r = 0; r < 4; ++r) {  // the faces of t through c: opposite each other cell r
-      if (t[r] == c) continue;
-      CellIndex f[3];
-      int m = 0;
-      for (int i = 0; i < 4; ++i)
-        if (i != r) f[m++] = t[i];
-      SimplexIndex ts[2];
-      if (detail::tets_with_face(k, f[0], f[1], f[2], ts) != 1) continue;
-      Eigen::Vector3d nrm = (pos(k, f[1]) - pos(k, f[0])).cross(pos(k, f[2]) - pos(k, f[0]));
-      if (nrm.dot(pos(k, t[r]) - pc) > 0) nrm = -nrm;
-      sum += 0.5 * nrm;
-    }
-  }
-  double l = sum.norm();
-  return l > 0 ? Eigen::Vector3d(sum / l) : Eigen::Vector3d::Zero();
+  Scratch& w = scratch();
+  if (!k.alive(c) || !build_link(k, c, w) || !w.boundary) return Eigen::Vector3d::Zero();
+  return link_boundary_normal(k, c, w);
 }
 
-Division divide_internal(Complex& k, CellIndex c, const Eigen::Vector3d& dir) {
-  return divide_with(k, c, dir, Mode::Internal);
-}
+namespace {
 
-Division divide_boundary_along(Complex& k, CellIndex c, const Eigen::Vector3d& direction) {
-  Eigen::Vector3d normal = boundary_normal(k, c);
+Division along(Complex& k, CellIndex c, Scratch& w, const Eigen::Vector3d& direction) {
+  Eigen::Vector3d normal = link_boundary_normal(k, c, w);
   if (normal.squaredNorm() == 0) return {};
   Eigen::Vector3d dir = direction - direction.dot(normal) * normal;  // both daughters stay on the boundary
   if (!(dir.squaredNorm() > 1e-24)) dir = normal.unitOrthogonal();
-  return divide_with(k, c, dir, Mode::Along);
+  return divide_with(k, c, w, dir, Mode::Along);
 }
 
-Division divide_boundary_away(Complex& k, CellIndex c, const Eigen::Vector3d& direction) {
-  Eigen::Vector3d normal = boundary_normal(k, c);
+Division away(Complex& k, CellIndex c, Scratch& w, const Eigen::Vector3d& direction) {
+  Eigen::Vector3d normal = link_boundary_normal(k, c, w);
   if (normal.squaredNorm() == 0) return {};
   Eigen::Vector3d dir = direction.dot(normal) > 0 ? Eigen::Vector3d(-direction) : direction;  // fore goes inward
   if (!(std::abs(dir.dot(normal)) > 1e-12)) dir = -normal;
-  return divide_with(k, c, dir, Mode::Away);
+  return divide_with(k, c, w, dir, Mode::Away);
+}
+
+}  // namespace
+
+Division divide_internal(Complex& k, CellIndex c, const Eigen::Vector3d& dir) {
+  Scratch& w = scratch();
+  if (!k.alive(c) || !build_link(k, c, w) || w.boundary) return {};
+  return divide_with(k, c, w, dir, Mode::Internal);
+}
+
+Division divide_boundary_along(Complex& k, CellIndex c, const Eigen::Vector3d& dir) {
+  Scratch& w = scratch();
+  if (!k.alive(c) || !build_link(k, c, w) || !w.boundary) return {};
+  return along(k, c, w, dir);
+}
+
+Division divide_boundary_away(Complex& k, CellIndex c, const Eigen::Vector3d& dir) {
+  Scratch& w = scratch();
+  if (!k.alive(c) || !build_link(k, c, w) || !w.boundary) return {};
+  return away(k, c, w, dir);
 }
 
 Division divide(Complex& k, CellIndex c, const Eigen::Vector3d& dir) {
-  if (!k.alive(c)) return {};
-  Shape s = k.link_shape_3d(c);
-  if (s == Shape::Sphere) return divide_internal(k, c, dir);
-  if (s != Shape::Disk) return {};
-  Eigen::Vector3d normal = boundary_normal(k, c);
+  Scratch& w = scratch();
+  if (!k.alive(c) || !build_link(k, c, w)) return {};
+  if (!w.boundary) return divide_with(k, c, w, dir, Mode::Internal);
+  Eigen::Vector3d normal = link_boundary_normal(k, c, w);
   double along_normal = std::abs(dir.dot(normal));
   double tangential = (dir - dir.dot(normal) * normal).norm();
+  // The link survives a failed attempt (nothing changed), so the other kind reuses it.
   if (along_normal > tangential) {
-    Division d = divide_boundary_away(k, c, dir);
-    return d.ok ? d : divide_boundary_along(k, c, dir);
+    Division d = away(k, c, w, dir);
+    return d.ok ? d : along(k, c, w, dir);
   }
-  Division d = divide_boundary_along(k, c, dir);
-  return d.ok ? d : divide_boundary_away(k, c, dir);
+  Division d = along(k, c, w, dir);
+  return d.ok ? d : away(k, c, w, dir);
 }
 
 Eigen::Vector3d least_resistance_direction(const Complex& k, CellIndex c) {

@@ -19,19 +19,23 @@ struct Surface {
   std::vector<std::array<int, 3>> triangles;
 };
 
-// Fills a closed surface with tetrahedra: TetGen (constrained Delaunay, refinement to
-// radius-edge ratio 1.4 and a dihedral bound), with the volume bound adjusted over a few runs
-// until the cell count is within a few percent of `cells` (the surface's own vertices are a
-// lower bound). Tetrahedra are positively oriented; each cell's radius is half the mean length
-// of its edges, so edges sit near the rest length r_a + r_b. Throws std::runtime_error if
-// TetGen rejects the surface (self-intersecting, not closed).
+// Fills a closed surface with tetrahedra: TetGen (constrained Delaunay refined to a radius-edge
+// ratio of 1.6, all its mesh optimisations), its long surface edges first subdivided to about
+// the mesh spacing, the volume bound adjusted over a few runs until the cell count is within a
+// few percent of `cells` where TetGen's refinement allows (a fixed surface's own vertices are a
+// lower bound). Then flips (topo3d::improve_quality), smoothing and peeling of boundary slivers
+// raise the smallest dihedral angles (about 9 degrees at worst on the built-in shapes).
+// Tetrahedra are positively oriented; each cell's radius is half the mean length of its edges,
+// so edges sit near the rest length r_a + r_b. Throws std::runtime_error if TetGen rejects the
+// surface (self-intersecting, not closed).
 Complex tetrahedralise(const Surface& s, int cells);
 
 // Surfaces of the built-in shapes centred at the origin, with edges of about `spacing`.
 Surface sphere_surface(double rx, double ry, double rz, double spacing);
 Surface box_surface(double width, double height, double depth, double spacing);
 
-// The embryos of the genome's shapes (dimensions in world units, about `cells` cells). Throw
+// The embryos of the genome's shapes (dimensions in world units, about `cells` cells: the surface
+// spacing is chosen, then the volume bound, to land near the count). Throw
 // std::invalid_argument on non-positive sizes or counts.
 Complex sphere(double radius, int cells);
 Complex ellipsoid(double rx, double ry, double rz, int cells);

@@ -1,11 +1,14 @@
 // Division throughput in 3D (issue 5 target: at least 3e4 divisions/s). Not a test: run
-// build/tests/runtime3d/sds_bench_divide3d. Prints a table and one JSON line.
+// build/tests/runtime3d/sds_bench_divide3d [divisions per size] [repeats] [largest embryo]. Prints a table and
+// one JSON line.
 #include "topology3d/embryo3d.h"
 #include "topology3d/topology3d.h"
 
 #include <chrono>
 #include <cstdint>
+#include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <string>
 
 using namespace sds;
@@ -26,42 +29,64 @@ struct Rng {
 struct Row {
   int start_cells;
   long divisions, failed;
-  double seconds;
+  double seconds, cpu_seconds;  // wall (best of the repeats) and this thread's CPU time
 };
 
-Row bench(int cells, long divisions) {
-  Complex k = mesh3d::sphere(std::cbrt(cells / 1000.0) * 5.0, cells);
+double thread_cpu_seconds() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+// Divides `divisions` distinct random cells of a fresh sphere embryo of about `cells` cells (each
+// cell at most once, as in a growing tissue where physics restores shape between divisions),
+// in random directions; the best of `repeats` timings on copies of the same embryo.
+Row bench(int cells, long divisions, int repeats) {
+  const Complex embryo = mesh3d::sphere(std::cbrt(cells / 1000.0) * 5.0, cells);
   Rng rng{std::uint64_t(cells)};
-  long failed = 0;
-  // Pick cells and directions up front so the timed loop is the divisions only.
-  std::vector<CellIndex> who(divisions);
-  std::vector<Eigen::Vector3d> dirs(divisions);
-  const std::size_t slots = k.cell_slots();
-  for (long i = 0; i < divisions; ++i) {
-    who[i] = CellIndex(rng.uniform() * slots);
-    dirs[i] = Eigen::Vector3d(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
+  std::vector<CellIndex> who = embryo.cells();
+  for (std::size_t i = who.size(); i > 1; --i) std::swap(who[i - 1], who[std::size_t(rng.uniform() * i)]);
+  who.resize(std::min<std::size_t>(who.size(), std::size_t(divisions)));
+  std::vector<Eigen::Vector3d> dirs(who.size());
+  for (auto& d : dirs) d = Eigen::Vector3d(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
+  Row row{int(embryo.cell_count()), long(who.size()), 0, INFINITY, INFINITY};
+  for (int rep = 0; rep < repeats; ++rep) {
+    Complex k = embryo;
+    long failed = 0;
+    auto t0 = std::chrono::steady_clock::now();
+    double c0 = thread_cpu_seconds();
+    for (std::size_t i = 0; i < who.size(); ++i) failed += !topo3d::divide(k, who[i], dirs[i]).ok;
+    double cpu = thread_cpu_seconds() - c0;
+    double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (s < row.seconds) row.seconds = s, row.failed = failed;
+    row.cpu_seconds = std::min(row.cpu_seconds, cpu);
+    if (rep == 0 && !k.validate().empty()) std::fprintf(stderr, "invalid complex after the benchmark at %d cells\n", cells);
   }
-  auto t0 = std::chrono::steady_clock::now();
-  for (long i = 0; i < divisions; ++i) failed += !topo3d::divide(k, who[i], dirs[i]).ok;
-  double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!k.validate().empty()) std::fprintf(stderr, "invalid complex after the benchmark at %d cells\n", cells);
-  return {int(k.cell_count() - (divisions - failed)), divisions, failed, s};
+  return row;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   long divisions = argc > 1 ? std::stol(argv[1]) : 20000;
-  std::printf("%12s %10s %8s %10s %14s\n", "start cells", "divisions", "failed", "seconds", "divisions/s");
+  int repeats = argc > 2 ? std::stoi(argv[2]) : 5;
+  int largest = argc > 3 ? std::stoi(argv[3]) : 100000;
+  // The machine may be shared: CPU time of this thread is the steadier measure.
+  std::printf("%12s %10s %8s %10s %14s %10s %18s\n", "start cells", "divisions", "failed", "seconds", "divisions/s",
+              "cpu s", "divisions/cpu-s");
   std::string json = "{\"bench\":\"divide3d\",\"rows\":[";
   bool first = true;
   for (int cells : {1000, 10000, 100000}) {
-    Row r = bench(cells, divisions);
-    double rate = (r.divisions - r.failed) / r.seconds;
-    std::printf("%12d %10ld %8ld %10.4f %14.0f\n", r.start_cells, r.divisions, r.failed, r.seconds, rate);
-    char buf[256];
-    std::snprintf(buf, sizeof buf, "%s{\"start_cells\":%d,\"divisions\":%ld,\"failed\":%ld,\"seconds\":%.6f,\"per_second\":%.0f}",
-                  first ? "" : ",", r.start_cells, r.divisions, r.failed, r.seconds, rate);
+    if (cells > largest) break;
+    Row r = bench(cells, divisions, repeats);
+    double rate = (r.divisions - r.failed) / r.seconds, cpu_rate = (r.divisions - r.failed) / r.cpu_seconds;
+    std::printf("%12d %10ld %8ld %10.4f %14.0f %10.4f %18.0f\n", r.start_cells, r.divisions, r.failed, r.seconds, rate,
+                r.cpu_seconds, cpu_rate);
+    char buf[384];
+    std::snprintf(buf, sizeof buf,
+                  "%s{\"start_cells\":%d,\"divisions\":%ld,\"failed\":%ld,\"seconds\":%.6f,\"per_second\":%.0f,"
+                  "\"cpu_seconds\":%.6f,\"per_cpu_second\":%.0f}",
+                  first ? "" : ",", r.start_cells, r.divisions, r.failed, r.seconds, rate, r.cpu_seconds, cpu_rate);
     json += buf;
     first = false;
   }

@@ -18,7 +18,7 @@ namespace sds::io {
 namespace {
 
 constexpr double kHeader = 44, kLegend = 110, kMargin = 16;
-constexpr double kAmbient = 0.28;
+constexpr double kAmbient = 0.2, kKey = 0.65, kFill = 0.3;
 
 struct View {
   double r[3], u[3], f[3];  // right, up, forward (into the screen)
@@ -119,8 +119,11 @@ Result render_surface(const SurfaceFrame& s, const SurfacePictureOptions& o, Sur
           nrm[2] = wa * s.nz[a] + wb * s.nz[b] + wc * s.nz[c];
         }
         const double nl = std::sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
-        const double lambert = nl > 0 ? std::max(0.0, (nrm[0] * light[0] + nrm[1] * light[1] + nrm[2] * light[2]) / nl) : 0;
-        const double shade = kAmbient + (1 - kAmbient) * lambert;
+        // A key light from the upper left and a weaker fill from the camera (sides facing away
+        // from the key stay readable).
+        const double key = nl > 0 ? std::max(0.0, (nrm[0] * light[0] + nrm[1] * light[1] + nrm[2] * light[2]) / nl) : 0;
+        const double fill = nl > 0 ? std::max(0.0, -(nrm[0] * v.f[0] + nrm[1] * v.f[1] + nrm[2] * v.f[2]) / nl) : 0;
+        const double shade = std::min(1.0, kAmbient + kKey * key + kFill * fill);
         const Rgb& ca = colour[a];
         const Rgb& cb = colour[b];
         const Rgb& cc = colour[c];

@@ -155,6 +155,25 @@ TEST_CASE("two lobes, a torus: the surface's topology is the organism's", "[surf
   check_closed(builder.surface(), 4);
 }
 
+TEST_CASE("two parts touching along an edge: the non-manifold edge is a crease and stays closed", "[surface]") {
+  // Cubes (0,0,0) and (1,1,0) of a 2×2×1 grid share only the edge x = y = 1.
+  const TetBody b = test::voxel_body(2, 2, 1, 1.0, [](int i, int j, int) { return i == j; });
+  surface::SurfaceBuilder builder;
+  surface::Options o;
+  o.levels = 0, o.inflate = 0;
+  REQUIRE(builder.build(mesh_of(b), o));
+  const surface::Topology t0 = surface::topology(builder.surface());
+  CHECK(t0.nonmanifold_edges == 1);
+  CHECK(t0.open_edges == 0);
+  o.levels = 2;
+  REQUIRE(builder.build(mesh_of(b), o));
+  const surface::Topology t2 = surface::topology(builder.surface());
+  CHECK(t2.nonmanifold_edges == 4);  // the crease edge split twice
+  CHECK(t2.open_edges == 0);
+  CHECK(t2.misoriented_edges == 0);
+  CHECK(t2.volume > 0);
+}
+
 TEST_CASE("invalid tetrahedral meshes are refused with a message", "[surface]") {
   surface::SurfaceBuilder builder;
   TetBody b = test::box_body(1, 1, 1, 1.0);

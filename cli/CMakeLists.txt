@@ -3,6 +3,7 @@
 add_library(sds_app STATIC run.cpp embryo.cpp)
 target_include_directories(sds_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sds_app PUBLIC sds_driver sds_sim sds_mesh sds_io)
+target_link_libraries(sds_app PUBLIC sds_surface_io)  # --- 3D --- surfaces (ply, obj, png)
 
 add_executable(sdsc sdsc.cpp)
 target_link_libraries(sdsc PRIVATE sds_app CLI11::CLI11)

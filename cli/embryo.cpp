@@ -1,10 +1,13 @@
 #include "embryo.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "abi/sds_kernel.h"
 #include "mesh/embryo.h"
 #include "support/diagnostics.h"
+#include "topology3d/embryo3d.h"     // --- 3D ---
+#include "topology3d/topology3d.h"  // --- 3D ---
 
 namespace sds {
 namespace {
@@ -116,15 +119,35 @@ double eval_field(const model::Model& m, size_t field, const double pos[3], doub
   return num(m.fields.at(field).value, c);
 }
 
-std::optional<Organism> make_embryo(const model::Model& m, const std::vector<double>& params, std::string* error) {
-  const model::Shape& s = m.shape;
-  if (m.world.dimensions != 2) {
-    *error = "3D embryos (sphere, ellipsoid, box) are not supported by this runtime yet";
+namespace {
+// --- 3D --- TetGen embryos of the 3D shapes (runtime/topology3d/embryo3d.h), about s.cells cells.
+std::optional<Complex> embryo_3d(const model::Shape& s, std::string* error) {
+  const int cells = static_cast<int>(std::clamp<int64_t>(s.cells, 8, 1 << 30));
+  try {
+    switch (s.kind) {
+      case model::ShapeKind::Sphere: return mesh3d::sphere(s.a, cells);
+      case model::ShapeKind::Ellipsoid: return mesh3d::ellipsoid(s.a, s.b, s.c, cells);
+      case model::ShapeKind::Box: return mesh3d::box(s.a, s.b, s.c, cells);
+      case model::ShapeKind::Mesh: return mesh3d::mesh(s.mesh_path, cells, error);
+      default:
+        *error = std::string("'") + model::to_string(s.kind) + "' is a 2D shape; a 3D world needs sphere, ellipsoid, box or mesh";
+        return std::nullopt;
+    }
+  } catch (const std::exception& e) {
+    *error = std::string(model::to_string(s.kind)) + " embryo: " + e.what();
     return std::nullopt;
   }
+}
+}  // namespace
+
+std::optional<Organism> make_embryo(const model::Model& m, const std::vector<double>& params, std::string* error) {
+  const model::Shape& s = m.shape;
+  std::optional<Complex> k3;  // --- 3D ---
+  if (m.world.dimensions == 3 && !(k3 = embryo_3d(s, error))) return std::nullopt;
   double cells = static_cast<double>(std::max<int64_t>(s.cells, 7));
   Complex k(2);
-  switch (s.kind) {
+  if (k3) k = std::move(*k3);  // --- 3D ---
+  else switch (s.kind) {
     case model::ShapeKind::Disk:
     case model::ShapeKind::Ellipse: {
       // A disk of r rings has 1 + 3r(r+1) cells.
@@ -166,23 +189,25 @@ std::optional<Organism> make_embryo(const model::Model& m, const std::vector<dou
   // Per-cell context, then the rules in file order.
   std::vector<double> area(cx.cell_slots(), 0.0);
   for (SimplexIndex t : cx.simplices())
-    for (int j = 0; j < 3; ++j) area[cx.simplex(t)[static_cast<size_t>(j)]] += cx.signed_volume(t) / 3;
+    for (int j = 0; j < cx.simplex_size(); ++j)
+      area[cx.simplex(t)[static_cast<size_t>(j)]] += cx.signed_volume(t) / cx.simplex_size();
   for (size_t st = 0; st < m.states.size(); ++st) {
     double v = model::eval_const(m.states[st].init, params);
     for (CellIndex c : cx.cells()) org.state[st][c] = v;
   }
-  for (CellIndex c : cx.cells()) org.mass[c] = cell_mass(2, cx.radius(c));
+  for (CellIndex c : cx.cells()) org.mass[c] = cell_mass(cx.dim(), cx.radius(c));
   for (const model::EmbryoRule& r : m.embryo) {
     for (CellIndex c : cx.cells()) {
       CellContext ctx{m, params};
       const double* p = cx.position_data(c);
       ctx.pos[0] = p[0];
       ctx.pos[1] = p[1];
+      ctx.pos[2] = cx.dim() == 3 ? p[2] : 0.0;  // --- 3D ---
       ctx.radius = cx.radius(c);
       ctx.volume = area[c];
       ctx.mass = org.mass[c];
       ctx.neighbours = static_cast<double>(cx.valence(c));
-      ctx.boundary = cx.on_boundary(c);
+      ctx.boundary = cx.dim() == 3 ? topo3d::on_boundary(cx, c) : cx.on_boundary(c);  // --- 3D ---
       ctx.id = cx.id(c);
       ctx.seed = m.world.seed;
       if (num(r.where, ctx) == 0) continue;

@@ -14,6 +14,7 @@
 #include "jit/jit.h"
 #include "lower/lower.h"
 #include "sim/simulation.h"
+#include "surface/output.h"
 #include "support/diagnostics.h"
 
 namespace fs = std::filesystem;
@@ -23,6 +24,18 @@ namespace {
 
 RunOutcome usage(std::string msg) { return RunOutcome{2, std::move(msg)}; }
 RunOutcome failed(std::string msg) { return RunOutcome{3, std::move(msg)}; }
+
+// The 3D surface of a frame (spec §7): its cells, tetrahedra, radii (the Loop surface is
+// inflated by them) and the --color array as the per-vertex scalar.
+surface::TetMesh surface_mesh(const io::Frame& f, const std::string& color, std::vector<double>& scalar) {
+  scalar.clear();
+  for (const io::NamedArray& a : f.point_data)
+    if (a.name == color) scalar = a.values;
+  for (const io::NamedIntArray& a : f.int_point_data)
+    if (a.name == color) scalar.assign(a.values.begin(), a.values.end());
+  if (scalar.empty() && color == "radius") scalar = f.radius;
+  return surface::TetMesh{f.x, f.y, f.z, f.simplices, f.radius, scalar};
+}
 
 // Parameter values with --set applied (names checked, ranges enforced).
 bool apply_sets(const model::Model& m, const RunOptions& opt, std::vector<double>& params, std::string* err) {
@@ -128,17 +141,24 @@ RunOutcome run_genome(const model::Model& m, const std::string& genome_path, con
   RunOutcome out;
   out.out_dir = opt.out_dir.empty() ? (fs::path("out") / name).string() : opt.out_dir;
 
-  // Formats: vtu, csv, svg/png (2D).
+  // Formats (spec §7): vtu, csv and svg/png pictures in 2D; vtu (tetrahedra), csv and the
+  // smoothed surface as ply/obj with a png preview in 3D.
+  const bool three_d = m.world.dimensions == 3;
   std::vector<std::string> formats = opt.formats;
-  if (formats.empty()) formats = {"vtu", "csv", "svg"};
+  if (formats.empty()) formats = three_d ? std::vector<std::string>{"vtu", "csv", "ply"} : std::vector<std::string>{"vtu", "csv", "svg"};
   io::SeriesFormats sf{false, false, false};
+  surface::OutputFormats surf{false, false, false};
   bool csv = false;
   for (const std::string& f : formats) {
     if (f == "vtu") sf.vtu = true;
-    else if (f == "svg") sf.svg = true;
-    else if (f == "png") sf.png = true;
     else if (f == "csv") csv = true;
-    else if (f == "ply" || f == "obj") return usage("--format " + f + ": surfaces are written for 3D organisms, which this runtime does not grow yet");
+    else if (f == "svg" && three_d) return usage("--format svg: a 2D picture; a 3D organism's preview is --format png (its surface)");
+    else if (f == "svg") sf.svg = true;
+    else if (f == "png") (three_d ? surf.png : sf.png) = true;
+    else if ((f == "ply" || f == "obj") && !three_d)
+      return usage("--format " + f + ": surfaces are written for 3D organisms (world.dimensions = 3); this genome is 2D");
+    else if (f == "ply") surf.ply = true;
+    else if (f == "obj") surf.obj = true;
     else return usage("--format: unknown format '" + f + "' (vtu, ply, obj, svg, png, csv)");
   }
   if (!opt.color.empty()) {
@@ -185,6 +205,17 @@ RunOutcome run_genome(const model::Model& m, const std::string& genome_path, con
   fs::create_directories(out.out_dir, ec);
   if (ec) return failed("cannot create the output directory '" + out.out_dir + "': " + ec.message());
   io::FrameSeries series(out.out_dir, sf, pic);
+  surface::OutputOptions surface_options;
+  surface_options.scalar_name = pic.color_by;
+  surface_options.picture.title = name;
+  bool protein_colour = false;
+  for (const auto& p : m.proteins) protein_colour |= p.name == pic.color_by;
+  if (protein_colour) {  // concentrations: the same colours in every frame
+    surface_options.range_min = 0.0;
+    surface_options.range_max = 1.0;
+  }
+  surface::SurfaceOutput surfaces(out.out_dir, surf, surface_options);
+  std::vector<double> surface_scalar;
   std::vector<std::string> columns = {"step", "time", "cells", "simplices"};
   for (const auto& p : m.proteins) columns.push_back("total_" + p.name);
   columns.push_back("mean_radius");
@@ -192,8 +223,11 @@ RunOutcome run_genome(const model::Model& m, const std::string& genome_path, con
   io::StatsCsv stats(fs::path(out.out_dir) / "stats.csv", columns);
 
   auto write = [&]() -> bool {
-    if (sf.vtu || sf.svg || sf.png) {
-      io::Result r = series.write(make_frame(sim, m, params));
+    const bool surfaces_on = surf.ply || surf.obj || surf.png;
+    if (sf.vtu || sf.svg || sf.png || surfaces_on) {
+      const io::Frame frame = make_frame(sim, m, params);
+      io::Result r = sf.vtu || sf.svg || sf.png ? series.write(frame) : io::Result::success();
+      if (r && surfaces_on) r = surfaces.write(surface_mesh(frame, pic.color_by, surface_scalar), frame.step, frame.time);
       if (!r) {
         out = failed("step " + std::to_string(sim.steps_done()) + ": cannot write the frame: " + r.message());
         return false;

@@ -20,9 +20,11 @@ add_subdirectory(physics)
 add_subdirectory(io)
 
 # sim/: the organism and the step (kernel -> proteins -> growth -> actions -> physics -> mesh).
-add_library(sds_sim sim/organism.cpp sim/simulation.cpp sim/adjacency.cpp sim/thread_pool.cpp)
+add_library(sds_sim sim/organism.cpp sim/simulation.cpp sim/adjacency.cpp sim/thread_pool.cpp
+            sim/adjacency3d.cpp sim/step3d.cpp)  # --- 3D ---: adjacency3d, step3d
 target_include_directories(sds_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sds_sim PUBLIC sds_complex sds_topology sds_diffusion sds_physics sds_collision PRIVATE pthread)
+target_link_libraries(sds_sim PUBLIC sds_topology3d)  # --- 3D ---
 add_subdirectory(collision)
 
 # topology3d/: tetrahedral complexes — 3D embryos, division, bistellar flips, death, quality.

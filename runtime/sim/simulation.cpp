@@ -65,6 +65,7 @@ bool Simulation::step() {
 }
 
 void Simulation::rebuild_adjacency() {
+  if (org_.complex.dim() == 3) return rebuild_adjacency_3d();  // --- 3D ---
   adj_.build(org_.complex);
   const size_t n = adj_.cells();
   operator_.cells = static_cast<int>(n);
@@ -100,6 +101,7 @@ bool Simulation::stage_kernel() {
   // The previous step's divisions, deaths or flips changed the complex: one linear rebuild.
   if (dim == 2 && (topology_changed_ || adj_.cells() != k.cell_count() || adj_.triangles.size() != k.simplex_count()))
     rebuild_adjacency();
+  if (dim == 3 && (topology_changed_ || adj_.cells() != k.cell_count())) rebuild_adjacency_3d();  // --- 3D ---
   for (auto* v : {&x_, &y_, &z_, &radius_}) v->resize(n);
   boundary_.resize(n);
   ids_.resize(n);
@@ -116,15 +118,11 @@ bool Simulation::stage_kernel() {
       z_[c] = dim == 3 ? p[2] : 0.0;
       radius_[c] = k.radius(c);
       ids_[c] = k.id(c);
-      if (dim == 2) {
-        const size_t i = next++;
-        boundary_[c] = adj_.on_boundary[i];
-        for (int32_t e = adj_.row_start[i]; e < adj_.row_start[i + 1]; ++e)
-          nbr_index_.push_back(static_cast<int32_t>(adj_.live[static_cast<size_t>(adj_.neighbour[static_cast<size_t>(e)])]));
-      } else {
-        boundary_[c] = 0;
-        for (CellIndex j : k.neighbours(c)) nbr_index_.push_back(static_cast<int32_t>(j));
-      }
+      // adj_ is the 2D or the 3D (adjacency3d) connectivity: the same compact arrays.
+      const size_t i = next++;
+      boundary_[c] = adj_.on_boundary[i];
+      for (int32_t e = adj_.row_start[i]; e < adj_.row_start[i + 1]; ++e)
+        nbr_index_.push_back(static_cast<int32_t>(adj_.live[static_cast<size_t>(adj_.neighbour[static_cast<size_t>(e)])]));
     } else {
       x_[c] = y_[c] = z_[c] = radius_[c] = 0;
       ids_[c] = 0;
@@ -220,7 +218,8 @@ bool Simulation::stage_proteins() {
   const double dt = genome_.dt;
   bool transport = false;
   for (const GenomeSpec::Protein& spec : genome_.proteins) transport |= spec.diffusion != 0 || spec.decay != 0;
-  if (transport) {
+  if (transport && k.dim() == 3) update_operator_3d();  // --- 3D ---
+  else if (transport) {
     if (topology_changed_) rebuild_adjacency();
     const size_t n = adj_.cells();
     cx_.resize(n);
@@ -305,14 +304,16 @@ bool Simulation::stage_actions() {
     if (die_[c]) {
       if (k.cell_count() <= 1) continue;  // the last cell stays: an organism of none is no run
       topology_changed_ = true;
-      topo2d::kill(k, c);
+      if (k.dim() == 3) kill_3d(c);  // --- 3D ---
+      else topo2d::kill(k, c);
       continue;
     }
     if (static_cast<int64_t>(k.cell_count()) + 1 > genome_.max_cells)
       return fail("actions", "division would exceed world.max_cells = " + std::to_string(genome_.max_cells), c);
     Eigen::Vector2d dir(divdir_[0][c], divdir_[1][c]);
     topology_changed_ = true;
-    topo2d::Division d = dir.squaredNorm() > 0 && std::isfinite(dir.squaredNorm())
+    topo2d::Division d = k.dim() == 3 ? divide_3d(c)  // --- 3D ---
+                         : dir.squaredNorm() > 0 && std::isfinite(dir.squaredNorm())
                              ? topo2d::divide(k, c, dir.normalized())
                              : topo2d::divide(k, c);
     if (d.ok) {
@@ -335,6 +336,7 @@ bool Simulation::stage_actions() {
 
 // --- 5. physics: springs, area preservation, damping, active forces ---
 bool Simulation::stage_physics() {
+  if (org_.complex.dim() == 3) return stage_physics_3d();  // --- 3D ---
   Complex& k = org_.complex;
   org_.resize();
   if (topology_changed_) rebuild_adjacency();
@@ -386,6 +388,7 @@ bool Simulation::stage_physics() {
 }
 
 double Simulation::elastic_energy() const {
+  if (org_.complex.dim() == 3) return elastic_energy_3d();  // --- 3D ---
   Adjacency adj;
   adj.build(org_.complex);
   const Complex& k = org_.complex;
@@ -487,7 +490,7 @@ int Simulation::balance_mesh(int max_passes) {
 // Any topological operation added here must set topology_changed_.
 bool Simulation::stage_mesh() {
   Complex& k = org_.complex;
-  if (k.dim() != 2) return true;
+  if (k.dim() == 3) return stage_mesh_3d();  // --- 3D ---
   balance_mesh(4);
   auto inverted = [&] {
     std::vector<SimplexIndex> bad;

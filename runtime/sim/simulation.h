@@ -15,13 +15,19 @@
 
 #include "abi/sds_kernel.h"
 #include "collision/collision.h"
+#include "collision/collision3d.h"  // --- 3D ---
 #include "diffusion/diffusion.h"
 #include "physics/physics.h"
 #include "sim/adjacency.h"
+#include "sim/adjacency3d.h"  // --- 3D ---
 #include "sim/organism.h"
 #include "sim/thread_pool.h"
 
 namespace sds {
+
+namespace topo2d {
+struct Division;  // --- 3D --- (divide_3d returns the 2D result type: ok, fore, aft)
+}
 
 // What the runtime needs of a genome: plain data, no compiler type.
 struct GenomeSpec {
@@ -156,6 +162,22 @@ class Simulation {
   std::vector<const double*> in_protein_, in_state_, in_gene_;
   std::vector<double*> out_gene_, out_rate_, out_field_, out_state_, out_protein_;
   std::vector<uint8_t*> out_state_set_, out_protein_set_;
+
+  // --- 3D --- (runtime/sim/step3d.cpp: the tetrahedral bodies of the dimension-specific
+  // stages; adj_ holds the compact cells, neighbour CSR, edges and boundary flags in 3D too)
+  void rebuild_adjacency_3d();
+  void update_operator_3d();  // the proteins stage's P1 operator on the step's tetrahedra
+  topo2d::Division divide_3d(CellIndex c);
+  bool kill_3d(CellIndex c);
+  bool stage_physics_3d();
+  bool stage_mesh_3d();
+  double elastic_energy_3d() const;
+  Adjacency3 adj3_;
+  collision::Detector3 collider3_;
+  physics::Physics<3> physics3_;
+  std::vector<double> cz_, cvz_, cfz_;
+  std::vector<SimplexIndex> bad_tets_;
+  // --- end 3D ---
 };
 
 }  // namespace sds

@@ -17,3 +17,5 @@ set_source_files_properties(kernels/handwritten.cpp PROPERTIES COMPILE_OPTIONS "
 add_executable(sds_bench_step step/bench_step.cpp)
 target_link_libraries(sds_bench_step PRIVATE sds_app)
 target_compile_definitions(sds_bench_step PRIVATE SDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_subdirectory(step3d)  # full 3D step benchmark (scripts/bench-step3d.sh)

@@ -1,0 +1,5 @@
+# Full-step benchmark (3D runtime): scripts/bench-step3d.sh; built, never run by CTest.
+add_executable(sds_bench_step3d bench_step3d.cpp)
+set_target_properties(sds_bench_step3d PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/..)
+target_link_libraries(sds_bench_step3d PRIVATE sds_app)
+target_compile_definitions(sds_bench_step3d PRIVATE SDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

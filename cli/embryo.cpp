@@ -4,7 +4,8 @@
 #include <cmath>
 
 #include "abi/sds_kernel.h"
-#include "mesh/embryo.h"
+#include "mesh/fill.h"
+#include "mesh/outline.h"
 #include "support/diagnostics.h"
 #include "topology3d/embryo3d.h"     // --- 3D ---
 #include "topology3d/topology3d.h"  // --- 3D ---
@@ -144,39 +145,19 @@ std::optional<Organism> make_embryo(const model::Model& m, const std::vector<dou
   const model::Shape& s = m.shape;
   std::optional<Complex> k3;  // --- 3D ---
   if (m.world.dimensions == 3 && !(k3 = embryo_3d(s, error))) return std::nullopt;
-  double cells = static_cast<double>(std::max<int64_t>(s.cells, 7));
+  // Quality embryos (runtime/mesh/fill.h): the shape filled with well-shaped triangles at
+  // about `cells` cells, radii at rest length.
+  const int64_t cells = std::max<int64_t>(s.cells, 3);
   Complex k(2);
-  if (k3) k = std::move(*k3);  // --- 3D ---
-  else switch (s.kind) {
-    case model::ShapeKind::Disk:
-    case model::ShapeKind::Ellipse: {
-      // A disk of r rings has 1 + 3r(r+1) cells.
-      int rings = std::max(1, static_cast<int>(std::lround((-3 + std::sqrt(9 + 12 * (cells - 1))) / 6)));
-      double R = s.kind == model::ShapeKind::Disk ? s.a : 1.0;
-      k = mesh::disk_embryo(rings, R / rings, 0.0, m.world.seed);
-      if (s.kind == model::ShapeKind::Ellipse) {
-        for (CellIndex c : k.cells()) {
-          double* p = k.position_data(c);
-          p[0] *= s.a;
-          p[1] *= s.b;
-        }
-        double spacing = std::sqrt(M_PI * s.a * s.b / cells);
-        for (CellIndex c : k.cells()) k.set_radius(c, spacing / 2);
-      }
-      break;
-    }
-    case model::ShapeKind::Rect: {
-      double spacing = std::sqrt(s.a * s.b / cells);
-      int nx = std::max(1, static_cast<int>(std::lround(s.a / spacing)));
-      int ny = std::max(1, static_cast<int>(std::lround(s.b / spacing)));
-      k = mesh::rect_embryo(nx, ny, 1.0, 0.0, m.world.seed);
-      double sx = s.a / nx, sy = s.b / ny;
-      for (CellIndex c : k.cells()) {
-        double* p = k.position_data(c);
-        p[0] = p[0] * sx - s.a / 2;
-        p[1] = p[1] * sy - s.b / 2;
-        k.set_radius(c, std::min(sx, sy) / 2);
-      }
+  switch (s.kind) {
+    case model::ShapeKind::Disk: k = mesh::disk(s.a, cells); break;
+    case model::ShapeKind::Ellipse: k = mesh::ellipse(s.a, s.b, cells); break;
+    case model::ShapeKind::Rect: k = mesh::rect(s.a, s.b, cells); break;
+    case model::ShapeKind::Mesh: {
+      mesh::Outline outline;
+      if (!mesh::read_outline(s.mesh_path, outline, error)) return std::nullopt;
+      mesh::centre(outline);
+      k = mesh::fill(outline, cells);
       break;
     }
     default:

@@ -6,13 +6,10 @@ add_library(sds_complex complex/complex.cpp complex/validate.cpp)
 target_include_directories(sds_complex PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sds_complex PUBLIC Eigen3::Eigen)
 
-# topology/: 2D flips, division, death, balancing.
-add_library(sds_topology topology/flip.cpp topology/divide.cpp topology/death.cpp)
-target_link_libraries(sds_topology PUBLIC sds_complex)
-
-# mesh/: initial embryos (structured triangulations) and smoothing.
-add_library(sds_mesh mesh/embryo.cpp)
-target_link_libraries(sds_mesh PUBLIC sds_complex)
+# topology/: 2D flips, division, death, movement, balancing (own CMakeLists).
+add_subdirectory(topology)
+# mesh/: initial embryos — structured, and quality ones filled with CGAL (own CMakeLists).
+add_subdirectory(mesh)
 
 # diffusion/, physics/: plain-array libraries (no complex dependency), used by the step.
 add_subdirectory(diffusion)

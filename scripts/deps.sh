@@ -8,6 +8,7 @@ PKGS=(
   libeigen3-dev catch2 libcli11-dev libfmt-dev nlohmann-json3-dev libbenchmark-dev
   libcairo2-dev pkg-config
   libtet1.5-dev  # TetGen: the 3D embryos (runtime/topology3d/embryo3d.cpp)
+  libcgal-dev
   blender  # headless second reader of the surface PLY files (tests/surface, blender -b --python)
 )
 missing=()

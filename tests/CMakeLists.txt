@@ -126,6 +126,12 @@ add_executable(sds_collision_tests ${CMAKE_CURRENT_SOURCE_DIR}/collision/main.cp
                ${CMAKE_CURRENT_SOURCE_DIR}/collision/collision_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/collision/alloc_count.cpp)
 target_link_libraries(sds_collision_tests PRIVATE sds_collision Catch2::Catch2)
 catch_discover_tests(sds_collision_tests PROPERTIES LABELS collision)
+# ... and through the real Simulation: two lobes pushed together (with and without the response),
+# valence and shape under random divisions (tests/collision/sim_*.cpp).
+file(GLOB SDS_TOPO_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/collision/sim_*.cpp)
+add_executable(sds_topology_sim_tests ${CMAKE_CURRENT_SOURCE_DIR}/collision/main.cpp ${SDS_TOPO_SIM_SOURCES})
+target_link_libraries(sds_topology_sim_tests PRIVATE sds_sim sds_mesh Catch2::Catch2)
+catch_discover_tests(sds_topology_sim_tests PROPERTIES LABELS collision)
 
 # --- 3D topology (runtime3d/), 3D physics/collision/surfaces (surface/), stdlib outcomes (stdlib/) ---
 add_subdirectory(runtime3d)

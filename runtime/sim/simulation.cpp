@@ -491,7 +491,6 @@ int Simulation::balance_mesh(int max_passes) {
 bool Simulation::stage_mesh() {
   Complex& k = org_.complex;
   if (k.dim() == 3) return stage_mesh_3d();  // --- 3D ---
-  balance_mesh(4);
   auto inverted = [&] {
     std::vector<SimplexIndex> bad;
     for (SimplexIndex s = 0; s < k.simplex_slots(); ++s)
@@ -499,17 +498,17 @@ bool Simulation::stage_mesh() {
     return bad;
   };
   std::vector<SimplexIndex> bad = inverted();
-  for (int pass = 0; pass < 3 && !bad.empty(); ++pass) {
-    for (SimplexIndex s : bad) {
-      if (!k.simplex_alive(s) || k.signed_volume(s) > 0) continue;
-      Simplex t = k.simplex(s);
-      for (int e = 0; e < 3; ++e)
-        if (topo2d::flip(k, t[static_cast<size_t>(e)], t[static_cast<size_t>((e + 1) % 3)])) {
-          topology_changed_ = true;
-          break;
-        }
-    }
+  if (!bad.empty()) {
+    // Edge exchange first; if it cannot repair every inverted triangle, the flips are undone
+    // (the complex as physics left it comes back) so that the positions restored below meet
+    // the topology they were valid for: restoring them all is then always a valid complex.
+    Complex before_flips = k;
+    if (topo2d::repair_inverted(k) > 0) topology_changed_ = true;
     bad = inverted();
+    if (!bad.empty()) {
+      k = std::move(before_flips);
+      bad = inverted();
+    }
   }
   for (size_t guard = 0; !bad.empty() && guard <= k.cell_slots(); ++guard) {
     for (SimplexIndex s : bad) {
@@ -525,6 +524,14 @@ bool Simulation::stage_mesh() {
   if (!bad.empty())
     return fail("mesh", "a simplex is inverted (signed measure " + std::to_string(k.signed_volume(bad[0])) +
                             ") and mesh maintenance could not repair it", k.simplex(bad[0])[0]);
+  // Then, on the valid complex (runtime/topology maintain()): flat triangles, movement by edge
+  // exchange for the cells with an active force this step, valence bounds, and Delaunay flips
+  // with hysteresis on the edges of moving cells. Every flip makes positive triangles only.
+  const size_t move_slots = std::min(move_[0].size(), move_[1].size());
+  const topo2d::MaintenanceReport maintenance = topo2d::maintain(k, move_[0].data(), move_[1].data(), move_slots);
+  if (maintenance.inverted_flips + maintenance.move_flips + maintenance.flat_flips + maintenance.valence_flips +
+          maintenance.delaunay_flips > 0)
+    topology_changed_ = true;
   return true;
 }
 

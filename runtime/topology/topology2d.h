@@ -6,6 +6,8 @@
 
 #include <Eigen/Core>
 
+#include <cmath>
+
 namespace sds::topo2d {
 
 // Every operation checks before it mutates and returns false (changing nothing, except where
@@ -71,11 +73,76 @@ Eigen::Vector2d boundary_normal(const Complex& k, CellIndex c);
 // On failure returns false; flips already done remain (each leaves a valid complex).
 bool kill(Complex& k, CellIndex c);
 
+// --- valence bounds ---
+// The valence (number of neighbours) every balancing flip respects, and that balance()
+// restores where divisions or deaths broke it: Matela and Fletterick's rule that a cell with
+// more than nine neighbours rearranges by edge exchange. A boundary cell's bound is one less
+// (its link is a path, one neighbour more than its triangles).
+struct ValenceBounds {
+  int max_interior = 9, min_interior = 4;
+  int max_boundary = 8, min_boundary = 2;
+};
+// Valence and boundary status from the cell's incident triangles (no allocation).
+int valence_of(const Complex& k, CellIndex c, bool* boundary = nullptr);
+
 // --- mesh balancing ---
-// Flips interior edges toward a Delaunay triangulation: an edge is flipped when the two angles
-// opposite it sum to more than pi and the flip is valid. Repeats until no flip applies or
-// max_passes sweeps; returns the number of flips.
-int balance(Complex& k, int max_passes = 50);
+// Valence repair, then Lawson flips toward a Delaunay triangulation: an interior edge is
+// flipped when the two angles opposite it sum to more than pi (+ a tolerance) and the flip is
+// valid and keeps every cell within the valence bounds. Valence repair: a cell above its
+// maximum flips away one of its edges (the valid flip whose new triangles are best shaped and
+// that takes no other cell out of bounds), a cell
+// below its minimum gains the neighbour across an opposite edge the same way. Terminates (each
+// Delaunay flip lowers the lifted-paraboloid volume; each repair flip lowers the total
+// violation, which Delaunay flips never raise). Repair takes the best-shaped valid flip even if
+// it makes a thin triangle (physics restores shapes; nothing else restores valence). Returns
+// the number of flips; at most
+// max_passes worklist rounds.
+int balance(Complex& k, int max_passes = 50, const ValenceBounds& bounds = {});
+
+// --- movement by edge exchange (Figure 24) ---
+// A cell c moving along `dir` (its active `move` force) pushes between the two neighbours p, q
+// of the triangle (c, p, q) that dir points into: the edge pq is exchanged for c-d (d across
+// pq), so c gains d as a neighbour and p, q stop touching. This happens when the quadrilateral
+// c p d q is nearly non-Delaunay in the direction of motion: angle(p c q) + angle(q d p) >
+// pi - slack (a static mesh flips at > pi), the flip is valid (positive triangles, c-d not
+// already an edge, pq interior) and keeps the valence bounds. Balancing uses the same slack
+// as hysteresis on the edges of moving cells (`moving`), so it does not flip the edge back
+// while c keeps moving. Returns whether a flip was made.
+inline constexpr double kMoveSlack = 15.0 * M_PI / 180.0;
+bool move_flip(Complex& k, CellIndex c, const Eigen::Vector2d& dir, double slack = kMoveSlack,
+               const ValenceBounds& bounds = {});
+
+// --- flattened triangles ---
+// A triangle is flat when its smallest angle is under kFlatAngle. flip_flat() exchanges one of
+// its interior edges — the longest first (a cap, flattened across it), else a shorter one (a
+// needle: two close cells stop sharing an edge) — choosing the valid flip within the valence
+// bounds that raises the smallest angle of the two triangles involved the most. Returns whether
+// a flip was made (none when no flip improves it, e.g. a flat triangle on the boundary).
+inline constexpr double kFlatAngle = 10.0 * M_PI / 180.0;
+bool is_flat(const Complex& k, SimplexIndex s);
+bool flip_flat(Complex& k, SimplexIndex s, const ValenceBounds& bounds = {});
+
+// --- inverted triangles ---
+// Each triangle that is not positively oriented (physics turned it over) gets the valid flip of
+// one of its edges whose new triangles are best shaped (movement by edge exchange), valence
+// bounds notwithstanding, for up to three rounds. Returns the flips made; some inverted
+// triangles may remain (the caller then restores positions).
+int repair_inverted(Complex& k);
+
+// --- mesh maintenance (the step's last stage) ---
+struct MaintenanceReport {
+  int inverted_flips = 0, move_flips = 0, flat_flips = 0, valence_flips = 0, delaunay_flips = 0;
+  std::size_t inverted_left = 0;  // inverted triangles flips could not repair
+};
+// In order: (1) inverted triangles (physics turned them over) get the valid flip of one of
+// their edges whose triangles are best shaped, valence bounds notwithstanding (validity comes
+// first), up to three rounds; (2) cells with a non-zero active force (move_x/move_y per cell
+// slot; empty spans = no moving cell) make at most one move_flip each, in slot order;
+// (3) flat triangles get flip_flat; (4) balance(): valence repair and Delaunay flips, with
+// kMoveSlack hysteresis on edges of moving cells. Deterministic; cost is one pass over the
+// triangles plus work proportional to the flips.
+MaintenanceReport maintain(Complex& k, const double* move_x = nullptr, const double* move_y = nullptr,
+                           std::size_t move_slots = 0, const ValenceBounds& bounds = {});
 
 // Geometric tolerance used by every operation: a new triangle must have area at least
 // kMinRelativeArea times its longest edge squared.

@@ -168,6 +168,30 @@ bool plan_flip44(const Complex& k, CellIndex a, CellIndex b, CellIndex x, Flip& 
   return all_well_shaped(k, out);
 }
 
+bool plan_flip22(const Complex& k, CellIndex a, CellIndex b, Flip& out) {
+  thread_local std::vector<CellIndex> ring;
+  thread_local std::vector<SimplexIndex> tets;
+  bool closed;
+  if (!edge_ring(k, a, b, ring, tets, closed) || closed || ring.size() != 3) return false;
+  const CellIndex x0 = ring[0], x1 = ring[1], x2 = ring[2];
+  if (k.adjacent(x0, x2)) return false;
+  const Eigen::Vector3d pa = pos(k, a), pb = pos(k, b), p1 = pos(k, x1);
+  auto outward = [&](CellIndex x) {
+    Eigen::Vector3d n = (pb - pa).cross(pos(k, x) - pa);
+    return Eigen::Vector3d(n.dot(p1 - pa) > 0 ? -n : n);
+  };
+  Eigen::Vector3d n0 = outward(x0), n2 = outward(x2);
+  if (!(n0.dot(n2) > std::cos(kMaxBoundaryFlipDeg * M_PI / 180) * n0.norm() * n2.norm())) return false;
+  out = Flip{};
+  out.removed[0] = tets[0];
+  out.removed[1] = tets[1];
+  out.n_removed = 2;
+  out.added[0] = {a, x2, x0, x1};
+  out.added[1] = {x2, b, x0, x1};
+  out.n_added = 2;
+  return all_well_shaped(k, out);
+}
+
 void apply(Complex& k, const Flip& f) {
   for (int i = 0; i < f.n_removed; ++i) k.remove_simplex(f.removed[i]);
   for (int i = 0; i < f.n_added; ++i) k.add_simplex(f.added[i]);
@@ -188,6 +212,13 @@ bool flip32(Complex& k, CellIndex a, CellIndex b) {
   return true;
 }
 
+bool flip22(Complex& k, CellIndex a, CellIndex b) {
+  Flip f;
+  if (!plan_flip22(k, a, b, f)) return false;
+  apply(k, f);
+  return true;
+}
+
 bool flip44(Complex& k, CellIndex a, CellIndex b, CellIndex x) {
   Flip f;
   if (!plan_flip44(k, a, b, x, f)) return false;
@@ -199,7 +230,7 @@ namespace {
 
 constexpr int kEdges[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
 
-// Every flip that removes tetrahedron s: 2-3 on its faces, 3-2 and 4-4 on its edges. Calls
+// Every flip that removes tetrahedron s: 2-3 on its faces, 3-2, 4-4 and 2-2 on its edges. Calls
 // visit(flip) for each valid one; stops when visit returns true.
 template <class Visit>
 bool for_each_flip_of(const Complex& k, SimplexIndex s, Visit&& visit) {
@@ -217,7 +248,11 @@ bool for_each_flip_of(const Complex& k, SimplexIndex s, Visit&& visit) {
   for (const auto& e : kEdges) {
     CellIndex a = t[e[0]], b = t[e[1]];
     bool closed;
-    if (!edge_ring(k, a, b, ring, tets, closed) || !closed) continue;
+    if (!edge_ring(k, a, b, ring, tets, closed)) continue;
+    if (!closed) {
+      if (ring.size() == 3 && plan_flip22(k, a, b, f) && visit(f)) return true;
+      continue;
+    }
     if (ring.size() == 3 && plan_flip32(k, a, b, f) && visit(f)) return true;
     if (ring.size() == 4) {
       CellIndex r0 = ring[0], r1 = ring[1];

@@ -44,10 +44,17 @@ bool plan_flip32(const Complex& k, CellIndex a, CellIndex b, Flip& out);
 // is replaced by the diagonal from x to the ring vertex opposite it. Refused when that diagonal
 // is already an edge or a result is not well shaped.
 bool plan_flip44(const Complex& k, CellIndex a, CellIndex b, CellIndex x, Flip& out);
+// 2-2 on the boundary: the boundary edge ab with exactly two tetrahedra around it (ring x0, x1,
+// x2; boundary faces (a,b,x0) and (a,b,x2)) is replaced by the edge x0x2 when the two boundary
+// faces are nearly coplanar (outward normals within kMaxBoundaryFlipDeg), so the surface keeps
+// its shape. Refused when x0x2 is already an edge or a result is not well shaped.
+inline constexpr double kMaxBoundaryFlipDeg = 10.0;
+bool plan_flip22(const Complex& k, CellIndex a, CellIndex b, Flip& out);
 void apply(Complex& k, const Flip& f);
 bool flip23(Complex& k, CellIndex a, CellIndex b, CellIndex c);
 bool flip32(Complex& k, CellIndex a, CellIndex b);
 bool flip44(Complex& k, CellIndex a, CellIndex b, CellIndex x);
+bool flip22(Complex& k, CellIndex a, CellIndex b);
 
 // The tetrahedra around edge ab in order: ring[i] -> ring[i+1] with (a,b,ring[i],ring[i+1]) an
 // even permutation of tets[i]. closed: an interior edge (a cycle); else a path (boundary edge,
@@ -127,8 +134,9 @@ struct QualityStats {
   double min_dihedral_deg = 0;
   int max_valence = 0;
 };
-// Deterministic sweeps in slot order: each flip (2-3, 3-2, 4-4) touching a poor tetrahedron is
-// done when it raises the smallest min-dihedral among the tetrahedra it replaces.
+// Deterministic sweeps in slot order: of the flips (2-3, 3-2, 4-4, and 2-2 on flat boundary)
+// that remove a poor tetrahedron, the one that most raises the smallest dihedral angle among the
+// tetrahedra it replaces is done.
 QualityStats improve_quality(Complex& k, const QualityOptions& o = {});
 // Moves each interior cell towards the centre of its neighbours (all the way, else half way)
 // when that raises the smallest dihedral angle of its star: removes slivers flips cannot.

@@ -129,3 +129,28 @@ TEST_CASE("repair_inverted removes an inverted tetrahedron by flips", "[runtime3
   CHECK(topo3d::repair_inverted(k) == 0);
   REQUIRE_VALID(k);
 }
+
+TEST_CASE("2-2 on a flat boundary, refused where the surface is bent", "[runtime3d][flip]") {
+  auto make = [](double lift) {
+    Complex k(3);
+    add(k, 0, 0, 0);            // a
+    add(k, 1, 1, 0);            // b
+    add(k, 1, 0, lift);         // x0
+    add(k, 0.5, 0.5, 1);        // x1, the apex
+    add(k, 0, 1, 0);            // x2
+    add_tet(k, 0, 1, 2, 3);
+    add_tet(k, 0, 1, 4, 3);
+    return k;
+  };
+  Complex flat = make(0);
+  REQUIRE_VALID(flat);
+  REQUIRE(topo3d::flip22(flat, 0, 1));
+  REQUIRE_VALID(flat);
+  CHECK(!flat.adjacent(0, 1));
+  CHECK(flat.adjacent(2, 4));
+  CHECK(!topo3d::flip22(flat, 3, 2));  // an edge with one tetrahedron: nothing to exchange
+  Complex bent = make(0.5);
+  REQUIRE_VALID(bent);
+  CHECK(!topo3d::flip22(bent, 0, 1));
+  CHECK(bent.adjacent(0, 1));
+}

@@ -218,13 +218,15 @@ void Detector3::build_hash(const Mesh3& mesh, const Params3& params) {
   stats_.table_size = table_size_;
   stats_.dense = dense_;
   bucket_offset_.assign(table_size_ + 1, 0);
+  const bool all = mesh.tested.size() != n;
   for (std::size_t v = 0; v < n; ++v)
-    if (cell_i_[v] != kUnhashed) ++bucket_offset_[bucket_of(cell_i_[v], cell_j_[v], cell_k_[v]) + 1];
+    if (cell_i_[v] != kUnhashed && (all || mesh.tested[v]))
+      ++bucket_offset_[bucket_of(cell_i_[v], cell_j_[v], cell_k_[v]) + 1];
   for (std::size_t b = 0; b < table_size_; ++b) bucket_offset_[b + 1] += bucket_offset_[b];
   bucket_items_.resize(bucket_offset_[table_size_]);
   bucket_cursor_.assign(bucket_offset_.begin(), bucket_offset_.end() - 1);
   for (std::size_t v = 0; v < n; ++v) {
-    if (cell_i_[v] == kUnhashed) continue;
+    if (cell_i_[v] == kUnhashed || !(all || mesh.tested[v])) continue;
     const std::size_t b = static_cast<std::size_t>(bucket_of(cell_i_[v], cell_j_[v], cell_k_[v]));
     bucket_items_[bucket_cursor_[b]++] = {cell_i_[v], cell_j_[v],  cell_k_[v], static_cast<std::uint32_t>(v),
                                           mesh.x[v],  mesh.y[v], mesh.z[v]};
@@ -279,7 +281,8 @@ const std::vector<std::int32_t>& Detector3::find_penetrations(const Mesh3& mesh,
     const double cells = (double(i1) - i0 + 1) * (double(j1) - j0 + 1) * (double(k1) - k0 + 1);
     if (cells > static_cast<double>(n) + 64) {  // a stretched tetrahedron: scan the cells directly
       for (std::uint32_t v = 0; v < n; ++v)
-        if (cell_i_[v] != kUnhashed) test(v, at(mesh, static_cast<std::int32_t>(v)));
+        if (cell_i_[v] != kUnhashed && (mesh.tested.size() != n || mesh.tested[v]))
+          test(v, at(mesh, static_cast<std::int32_t>(v)));
       continue;
     }
     if (dense_) {  // a row's cells are consecutive buckets: one run of items per row

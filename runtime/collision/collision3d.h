@@ -49,6 +49,13 @@ inline std::size_t hash_cell3(std::int32_t i, std::int32_t j, std::int32_t k, st
 struct Mesh3 {
   std::span<const double> x, y, z;
   std::span<const std::array<std::int32_t, 4>> tets;
+  // The cells tested against the tetrahedra: n flags (nonzero: tested), or empty for every
+  // cell (Teschner et al.). The step may pass its boundary flags: an interior cell can only
+  // enter another part after boundary cells did (found and pushed back) or through a local
+  // fold (the mesh stage's business), and testing ~6 n^(2/3) instead of n cells is several
+  // times faster on large organisms. The response still moves interior cells (tetrahedron
+  // corners) and reads every cell's position.
+  std::span<const std::uint8_t> tested = {};
 };
 
 // Which tetrahedra a cell v is never tested against.

@@ -1,8 +1,10 @@
 // Benchmark of 3D collision detection (Teschner spatial hashing of cells against
-// tetrahedra; target < 5 ms for 20,000 tetrahedra): a jittered box with no contacts, and two
-// boxes pushed into each other (detection + Heidelberger depths). Best and median of N runs;
+// tetrahedra; target < 5 ms for 20,000 tetrahedra): a jittered box with no contacts (every cell, or only
+// the boundary cells tested), a 162,000-tetrahedron box, and two boxes pushed into each other
+// (detection + Heidelberger depths). Best and median of N runs;
 // a table and one JSON line. Usage: sds_bench_collision3d [RUNS]
 #include "collision/collision3d.h"
+#include "surface/surface.h"
 #include "tet_meshes.h"
 
 #include <algorithm>
@@ -29,9 +31,22 @@ double thread_cpu_ms() {
   return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
 }
 
-Row measure(const std::string& name, const test::TetBody& b, int runs, bool depths) {
+// Boundary flags: the corners of faces in exactly one tetrahedron.
+std::vector<std::uint8_t> boundary_of(const test::TetBody& b) {
+  std::vector<surface::BoundaryFace> faces;
+  surface::SortScratch<4> scratch;
+  std::string error;
+  std::vector<std::uint8_t> flags(b.size(), 0);
+  if (surface::boundary_faces(b.tets, faces, scratch, error))
+    for (const auto& f : faces)
+      for (std::int32_t c : f.corners) flags[c] = 1;
+  return flags;
+}
+
+Row measure(const std::string& name, const test::TetBody& b, int runs, bool depths, bool boundary_only = false) {
   collision::Detector3 detector;
-  const collision::Mesh3 mesh{b.x, b.y, b.z, b.tets};
+  const std::vector<std::uint8_t> boundary = boundary_only ? boundary_of(b) : std::vector<std::uint8_t>{};
+  const collision::Mesh3 mesh{b.x, b.y, b.z, b.tets, boundary};
   std::vector<double> ms, cpu;
   std::size_t contacts = 0;
   for (int r = 0; r < runs + 2; ++r) {  // two warm-up runs
@@ -58,6 +73,11 @@ int main(int argc, char** argv) {
   const test::TetBody box = test::box_body(15, 15, 15, 1.0, 0.2, 1);
   rows.push_back(measure("box, no contact", box, runs, false));
   rows.push_back(measure("box, detect()", box, runs, true));
+  rows.push_back(measure("box, boundary cells only", box, runs, false, true));
+  // 30³ cubes: 162,000 tetrahedra, 29,791 cells (5,402 on the boundary).
+  const test::TetBody big = test::box_body(30, 30, 30, 1.0, 0.2, 4);
+  rows.push_back(measure("big box, no contact", big, std::max(1, runs / 4), false));
+  rows.push_back(measure("big box, boundary cells only", big, std::max(1, runs / 4), false, true));
   // Two 12×12×12-cube boxes (10,368 tetrahedra each) overlapping by two layers.
   test::TetBody two = test::box_body(12, 12, 12, 1.0, 0.2, 2);
   const test::TetBody other = test::box_body(12, 12, 12, 1.0, 0.2, 3);

@@ -134,6 +134,36 @@ TEST_CASE("3D detection matches the O(n^2) reference on random meshes", "[collis
   CHECK(total > 100);  // the meshes do overlap: the comparison is not between empty sets
 }
 
+TEST_CASE("3D detection of the boundary cells only matches the reference restricted to them", "[collision3d]") {
+  std::size_t total = 0;
+  for (unsigned seed : {1u, 3u, 4u, 7u}) {
+    const TetBody b = random_mesh(seed);
+    std::vector<surface::BoundaryFace> faces;
+    surface::SortScratch<4> scratch;
+    std::string error;
+    REQUIRE(surface::boundary_faces(b.tets, faces, scratch, error));
+    std::vector<std::uint8_t> boundary(b.size(), 0);
+    for (const auto& f : faces)
+      for (std::int32_t c : f.corners) boundary[c] = 1;
+    auto expected = reference(b, Adjacency::one_ring);
+    const std::size_t all = count_penetrating(expected);
+    for (std::size_t v = 0; v < b.size(); ++v)
+      if (!boundary[v]) expected[v] = -1;
+    collision::Mesh3 mesh = mesh_of(b);
+    mesh.tested = boundary;
+    for (double dense : {8.0, 0.0}) {
+      collision::Params3 params;
+      params.dense_grid_limit = dense;
+      collision::Detector3 detector;
+      INFO("seed " << seed << " dense " << dense);
+      REQUIRE(detector.find_penetrations(mesh, params) == expected);
+    }
+    total += count_penetrating(expected);
+    CHECK(count_penetrating(expected) <= all);
+  }
+  CHECK(total > 20);
+}
+
 TEST_CASE("a sprawling organism is hashed, and the contacts are the same as on a dense grid", "[collision3d]") {
   TetBody b = random_mesh(1);
   append(b, test::box_body(2, 2, 2, 1.0), 1e5, 0, 0);  // a far part: the bounding box holds ~10^14 grid cells

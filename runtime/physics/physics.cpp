@@ -360,21 +360,27 @@ StepReport Physics<Dim>::step(const Bodies<Dim>& bodies, const Connectivity<Dim>
     const int batch = report.capped ? static_cast<int>(count) : std::min<int>(static_cast<int>(count), kReestimateEvery);
     const double damp = 1 / (1 + h * params.damping);
     for (int s = 0; s < batch; ++s) {
-      for (int k = 0; k < Dim; ++k) {  // half kick, drift
-        double* x = bodies.position[k].data();
-        double* v = bodies.velocity[k].data();
-        const double* f = force_[k].data();
-        for (std::size_t i = 0; i < n; ++i) {
-          v[i] += 0.5 * h * f[i] / bodies.mass[i];
-          x[i] += h * v[i];
+      for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {  // half kick, drift
+        const ChunkRange r = chunk_range(chunk, n);
+        for (int k = 0; k < Dim; ++k) {
+          double* x = bodies.position[k].data();
+          double* v = bodies.velocity[k].data();
+          const double* f = force_[k].data();
+          for (std::size_t i = r.begin; i < r.end; ++i) {
+            v[i] += 0.5 * h * f[i] / bodies.mass[i];
+            x[i] += h * v[i];
+          }
         }
-      }
+      });
       total_forces(bodies, connectivity, params);
-      for (int k = 0; k < Dim; ++k) {  // half kick, then damping (only ever removes kinetic energy)
-        double* v = bodies.velocity[k].data();
-        const double* f = force_[k].data();
-        for (std::size_t i = 0; i < n; ++i) v[i] = (v[i] + 0.5 * h * f[i] / bodies.mass[i]) * damp;
-      }
+      for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {  // half kick, then damping (only ever removes kinetic energy)
+        const ChunkRange r = chunk_range(chunk, n);
+        for (int k = 0; k < Dim; ++k) {
+          double* v = bodies.velocity[k].data();
+          const double* f = force_[k].data();
+          for (std::size_t i = r.begin; i < r.end; ++i) v[i] = (v[i] + 0.5 * h * f[i] / bodies.mass[i]) * damp;
+        }
+      });
     }
     report.substeps += batch;
     report.substep = h;

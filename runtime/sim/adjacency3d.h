@@ -1,0 +1,33 @@
+// The 3D (tetrahedral) complex seen as compact arrays, the counterpart of adjacency.h: live
+// cells numbered 0..n-1 in slot order, the neighbour CSR, the edges (each once, a < b,
+// sorted), the on-boundary flags — written into the same Adjacency the 2D step uses, so the
+// dimension-free parts of the step (kernel inputs, the diffusion loop) read one structure —
+// and the tetrahedra with each cell's incidence for physics::Connectivity<3>. One pass over
+// the cells' incidence into arrays that keep their capacity (no allocation once warm).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "complex/complex.h"
+#include "sim/adjacency.h"
+
+namespace sds {
+
+struct Adjacency3 {
+  std::vector<std::array<std::int32_t, 4>> tets;  // live simplices in slot order, compact cells
+  // Cell i's tetrahedra in increasing order as 4·tet + corner (physics' gathered force pass).
+  std::vector<std::int32_t> tet_start, cell_tets;
+
+  // Rebuilds common (live, compact_of, row_start, neighbour, edges, cell_edges, on_boundary,
+  // max_valence; the 2D-only triangles/opposite/boundary_edges emptied) and this from a 3D complex.
+  void build(const Complex& k, Adjacency& common);
+
+ private:
+  std::vector<std::int32_t> fill_;                       // incidence cursors (scratch)
+  std::vector<std::int32_t> corners_;                    // one cell's star corners (scratch)
+  std::vector<std::array<std::int32_t, 2>> link_edges_;  // one cell's link edges (scratch)
+};
+
+}  // namespace sds

@@ -1,0 +1,177 @@
+// The 3D bodies of the step's dimension-specific stages (spec §5), Simulation members
+// dispatched from simulation.cpp: connectivity, the P1 diffusion operator, division, physics
+// with Physics<3> and Detector3 collisions, and mesh maintenance of the tetrahedra. The
+// dimension-free parts (kernel inputs, the protein loop, growth, set/become) are shared.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "sim/simulation.h"
+#include "topology/topology2d.h"
+#include "topology3d/topology3d.h"
+
+namespace sds {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+}
+
+void Simulation::rebuild_adjacency_3d() {
+  adj3_.build(org_.complex, adj_);
+  topology_changed_ = false;
+}
+
+// The proteins stage's operator: P1 finite-element weights on the step's tetrahedra.
+void Simulation::update_operator_3d() {
+  if (topology_changed_) rebuild_adjacency_3d();
+  const Complex& k = org_.complex;
+  const std::size_t n = adj_.cells();
+  for (auto* v : {&cx_, &cy_, &cz_}) v->resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* p = k.position_data(adj_.live[i]);
+    cx_[i] = p[0];
+    cy_[i] = p[1];
+    cz_[i] = p[2];
+  }
+  const auto t0 = Clock::now();
+  operator_ = diffusion::build_operator_3d(cx_, cy_, cz_, adj3_.tets);
+  diffusion_stats_.update_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Division in 3D with the genome's direction, else along least resistance (topo3d::divide).
+topo2d::Division Simulation::divide_3d(CellIndex c) {
+  Complex& k = org_.complex;
+  const Eigen::Vector3d dir(divdir_[0][c], divdir_[1][c], divdir_[2][c]);
+  const double d2 = dir.squaredNorm();
+  const topo3d::Division d = d2 > 0 && std::isfinite(d2) ? topo3d::divide(k, c, dir.normalized()) : topo3d::divide(k, c);
+  topo2d::Division out;
+  out.ok = d.ok;
+  out.fore = d.fore;
+  out.aft = d.aft;
+  return out;
+}
+
+bool Simulation::kill_3d(CellIndex c) { return topo3d::kill(org_.complex, c); }
+
+// --- 5. physics in 3D: edge springs, tetrahedron volumes, damping, active forces; then
+// cells that entered a non-adjacent tetrahedron are pushed back (Detector3) ---
+bool Simulation::stage_physics_3d() {
+  Complex& k = org_.complex;
+  org_.resize();
+  if (topology_changed_) rebuild_adjacency_3d();
+  const std::size_t n = adj_.cells();
+  for (auto* v : {&cx_, &cy_, &cz_, &cvx_, &cvy_, &cvz_, &cmass_, &cradius_, &cfx_, &cfy_, &cfz_}) v->resize(n);
+  std::vector<double>* pos[3] = {&cx_, &cy_, &cz_};
+  std::vector<double>* vel[3] = {&cvx_, &cvy_, &cvz_};
+  std::vector<double>* force[3] = {&cfx_, &cfy_, &cfz_};
+  for (std::size_t i = 0; i < n; ++i) {
+    const CellIndex c = adj_.live[i];
+    const double* p = k.position_data(c);
+    for (std::size_t d = 0; d < 3; ++d) {
+      (*pos[d])[i] = p[d];
+      (*vel[d])[i] = org_.velocity[3 * c + d];
+      // Cells born this step have no kernel output yet: no active force.
+      (*force[d])[i] = c < move_[d].size() && std::isfinite(move_[d][c]) ? move_[d][c] : 0.0;
+    }
+    cmass_[i] = std::max(org_.mass[c], 1e-9);
+    cradius_[i] = k.radius(c);
+  }
+  const std::size_t coordinates = k.cell_slots() * 3;
+  before_physics_.resize(coordinates);
+  if (coordinates) std::copy(k.position_data(0), k.position_data(0) + coordinates, before_physics_.begin());
+  physics::Bodies<3> bodies{{cx_, cy_, cz_}, {cvx_, cvy_, cvz_}, cmass_, cradius_, {cfx_, cfy_, cfz_}};
+  physics::Connectivity<3> conn{adj_.edges,  adj3_.tets, adj_.row_start, adj_.cell_edges,
+                                adj3_.tet_start, adj3_.cell_tets};
+  physics::Params params;
+  params.kd = genome_.spring;
+  params.kv = genome_.volume;
+  params.damping = genome_.damping;
+  // With one thread the serial force pass is cheaper (the same bits either way).
+  physics3_.runner = threads_ > 1 ? pool_.get() : nullptr;
+  const physics::StepReport rep = physics3_.step(bodies, conn, params, genome_.dt);
+  physics_substeps_ += rep.substeps;
+  if (rep.capped) return fail("physics", "the integrator needed more than its maximum number of sub-steps");
+  if (genome_.collisions && n > 4) {
+    collision::Mesh3 mesh{cx_, cy_, cz_, adj3_.tets};
+    collision::resolve(collider3_, mesh, {cx_, cy_, cz_}, {cvx_, cvy_, cvz_}, cmass_);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const CellIndex c = adj_.live[i];
+    if (!std::isfinite(cx_[i]) || !std::isfinite(cy_[i]) || !std::isfinite(cz_[i]))
+      return fail("physics", "a cell's position became non-finite (numerical blow-up)", c);
+    double* p = k.position_data(c);
+    for (std::size_t d = 0; d < 3; ++d) {
+      p[d] = (*pos[d])[i];
+      org_.velocity[3 * c + d] = (*vel[d])[i];
+    }
+  }
+  return true;
+}
+
+// --- 6. mesh maintenance in 3D: no inverted or flat tetrahedron survives ---
+// Tetrahedra physics turned over or flattened are first removed by bistellar flips
+// (topo3d::repair_inverted); if some remain, the flips are undone and the corners of the bad
+// tetrahedra get their positions from before the physics stage back (velocities zeroed), where
+// every tetrahedron was positive — a smaller step for those cells, never an invalid complex.
+// Then flips raise poor dihedral angles and bound the valence (topo3d::improve_quality).
+bool Simulation::stage_mesh_3d() {
+  Complex& k = org_.complex;
+  std::vector<SimplexIndex>& bad = bad_tets_;
+  auto find_inverted = [&] {
+    bad.clear();
+    for (SimplexIndex s = 0; s < k.simplex_slots(); ++s)
+      if (k.simplex_alive(s) && !(k.signed_volume(s) > 0)) bad.push_back(s);
+  };
+  find_inverted();
+  if (!bad.empty()) {
+    Complex before_flips = k;
+    topology_changed_ = true;
+    topo3d::repair_inverted(k);
+    find_inverted();
+    if (!bad.empty()) {
+      k = std::move(before_flips);
+      find_inverted();
+    }
+  }
+  for (std::size_t guard = 0; !bad.empty() && guard <= k.cell_slots(); ++guard) {
+    for (SimplexIndex s : bad)
+      for (std::size_t j = 0; j < 4; ++j) {
+        const CellIndex c = k.simplex(s)[j];
+        if (3 * static_cast<std::size_t>(c) + 2 >= before_physics_.size()) continue;
+        std::copy(&before_physics_[3 * c], &before_physics_[3 * c] + 3, k.position_data(c));
+        org_.velocity[3 * c] = org_.velocity[3 * c + 1] = org_.velocity[3 * c + 2] = 0;
+      }
+    find_inverted();
+  }
+  if (!bad.empty())
+    return fail("mesh", "a tetrahedron is inverted (signed volume " + std::to_string(k.signed_volume(bad[0])) +
+                            ") and mesh maintenance could not repair it", k.simplex(bad[0])[0]);
+  const topo3d::QualityStats q = topo3d::improve_quality(k);
+  if (q.flips > 0) topology_changed_ = true;
+  return true;
+}
+
+double Simulation::elastic_energy_3d() const {
+  Adjacency adj;
+  Adjacency3 adj3;
+  adj3.build(org_.complex, adj);
+  const Complex& k = org_.complex;
+  const std::size_t n = adj.cells();
+  std::vector<double> x(n), y(n), z(n), r(n), m(n, 1.0), vx(n, 0.0), vy(n, 0.0), vz(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* p = k.position_data(adj.live[i]);
+    x[i] = p[0];
+    y[i] = p[1];
+    z[i] = p[2];
+    r[i] = k.radius(adj.live[i]);
+  }
+  physics::Bodies<3> bodies{{x, y, z}, {vx, vy, vz}, m, r, {}};
+  physics::Connectivity<3> conn{adj.edges, adj3.tets, {}, {}, {}, {}};
+  physics::Params params;
+  params.kd = genome_.spring;
+  params.kv = genome_.volume;
+  params.damping = genome_.damping;
+  return physics::Physics<3>::energy(bodies, conn, params).elastic();
+}
+
+}  // namespace sds

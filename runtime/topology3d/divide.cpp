@@ -310,7 +310,9 @@ Division divide_boundary_away(Complex& k, CellIndex c, const Eigen::Vector3d& di
   return away(k, c, w, dir);
 }
 
-Division divide(Complex& k, CellIndex c, const Eigen::Vector3d& dir) {
+namespace {
+
+Division divide_once(Complex& k, CellIndex c, const Eigen::Vector3d& dir) {
   Scratch& w = scratch();
   if (!k.alive(c) || !build_link(k, c, w)) return {};
   if (!w.boundary) return divide_with(k, c, w, dir, Mode::Internal);
@@ -324,6 +326,34 @@ Division divide(Complex& k, CellIndex c, const Eigen::Vector3d& dir) {
   }
   Division d = along(k, c, w, dir);
   return d.ok ? d : away(k, c, w, dir);
+}
+
+}  // namespace
+
+Division divide(Complex& k, CellIndex c, const Eigen::Vector3d& dir) {
+  Division d = divide_once(k, c, dir);
+  if (d.ok || !k.alive(c) || k.incident(c).size() > 6) return d;
+  // A small star (a corner cell in one tetrahedron has a one-triangle link: nothing to split)
+  // is first enlarged by a 2-3 flip of a face opposite c, which joins c to the cell beyond it;
+  // if the division still fails the flip is undone by the 3-2 flip of that new edge.
+  thread_local std::vector<SimplexIndex> star;
+  star = k.incident(c);
+  for (SimplexIndex s : star) {
+    if (!k.simplex_alive(s)) continue;
+    const Tri f = detail::opposite_face(k.simplex(s), c);
+    SimplexIndex ts[2];
+    if (detail::tets_with_face(k, f[0], f[1], f[2], ts) != 2) continue;
+    const Simplex& other = k.simplex(ts[0] == s ? ts[1] : ts[0]);
+    CellIndex z = kNone;
+    for (CellIndex x : other)
+      if (x != f[0] && x != f[1] && x != f[2]) z = x;
+    if (!flip23(k, f[0], f[1], f[2])) continue;
+    d = divide_once(k, c, dir);
+    if (d.ok) return d;
+    flip32(k, c, z);  // the inverse flip: always valid, it restores the previous tetrahedra
+    return d;
+  }
+  return d;
 }
 
 Eigen::Vector3d least_resistance_direction(const Complex& k, CellIndex c) {

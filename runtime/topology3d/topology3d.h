@@ -86,7 +86,11 @@ Division divide_boundary_along(Complex& k, CellIndex c, const Eigen::Vector3d& d
 // boundary.
 Division divide_boundary_away(Complex& k, CellIndex c, const Eigen::Vector3d& dir);
 // Dispatch as in 2D: internal cells divide internally; boundary cells away from the boundary
-// when |dir·normal| > |dir projected on the tangent plane|, else along (each falls back to the other).
+// when |dir·normal| > |dir projected on the tangent plane|, else along (each falls back to the
+// other). A cell with a small star (at most six tetrahedra) that cannot divide first gains a
+// tetrahedron by a 2-3 flip of a face opposite it, undone (by the 3-2 flip) if the division
+// still fails; should the undo be refused (an original tetrahedron was not well shaped), the
+// valid flipped star stays.
 Division divide(Complex& k, CellIndex c, const Eigen::Vector3d& dir);
 // Least resistance, as in 2D: the longest principal axis of the cell's neighbourhood (the
 // eigenvector of the largest eigenvalue of sum u u^T over the offsets u to its neighbours);

@@ -86,14 +86,15 @@ class Comments {
 
   int32_t lines() const { return static_cast<int32_t>(f_.line_starts.size()); }
 
-  // The text of a `//` line or of a line inside a `/* */` block; nullopt for code or blank.
+  // Whether line n is a `//` comment line; its text (after `//` and one space) in *text.
   bool comment_line(int32_t n, std::string* text) const {
     std::string t = trim(f_.line(n));
-    if (t.rfind("//", 0) == 0) {
-      *text = trim(t.substr(2));
-      return true;
-    }
-    return false;
+    if (t.rfind("//", 0) != 0) return false;
+    // Keep the comment's own indentation (aligned formulas, matrices): drop one space.
+    std::string_view body = std::string_view(t).substr(2);
+    if (!body.empty() && body[0] == ' ') body.remove_prefix(1);
+    *text = std::string(body);
+    return true;
   }
 
   // The comment block that ends on the line just above `line` (no blank line between).
@@ -209,7 +210,7 @@ class DocWriter {
     if (beside) os_ << std::string(36 - std::min<size_t>(line.size(), 34), ' ') << trailing;
     os_ << '\n';
     if (!trailing.empty() && !beside) os_ << pad(indent + 4) << trailing << '\n';
-    for (const std::string& d : doc) os_ << pad(indent + 4) << d << '\n';
+    for (const std::string& d : doc) os_ << (d.empty() ? "" : pad(indent + 4)) << d << '\n';
   }
 
   std::vector<std::string> doc_above(const ast::Item& it) const {
@@ -341,7 +342,7 @@ std::string render_doc(const ast::File& f, const SourceManager& sm, const std::s
   std::vector<std::string> header = c.header(&header_end);
   // A comment block touching the first declaration documents it, unless it
   // starts the file (then it is the header, and the declaration has none).
-  for (const std::string& h : header) os << "  " << h << '\n';
+  for (const std::string& h : header) os << (h.empty() ? "" : "  ") << h << '\n';
   if (!header.empty()) os << '\n';
   DocWriter(c, os, header_end).items(f.items, 0);
   std::string s = os.str();

@@ -55,7 +55,7 @@ void check_local(const Complex& k, const std::vector<CellIndex>& touched, long o
   }
 }
 
-void run(Complex k, std::uint64_t seed, long ops, Tally& t) {
+Complex run(Complex k, std::uint64_t seed, long ops, Tally& t) {
   Rng rng{seed};
   std::vector<CellIndex> touched;
   for (long i = 0; i < ops; ++i) {
@@ -120,6 +120,7 @@ void run(Complex k, std::uint64_t seed, long ops, Tally& t) {
     if ((i + 1) % 1000 == 0) REQUIRE_VALID(k);
   }
   REQUIRE_VALID(k);
+  return k;
 }
 
 }  // namespace
@@ -146,4 +147,21 @@ TEST_CASE("10^5 random 3D operations keep every invariant", "[runtime3d][propert
   CHECK(t.done[kMove] > 0.5 * t.tried[kMove]);
   CHECK(t.done[kFlip] > 0.05 * t.tried[kFlip]);
   CHECK(t.boundary_divisions > 1000);
+}
+
+TEST_CASE("random 3D operations are deterministic for a seed", "[runtime3d][property]") {
+  Tally t1, t2;
+  const Complex embryo = mesh3d::sphere(1.0, 200);
+  Complex a = run(embryo, 7, 3000, t1), b = run(embryo, 7, 3000, t2);
+  REQUIRE(a.cell_slots() == b.cell_slots());
+  REQUIRE(a.simplex_slots() == b.simplex_slots());
+  for (CellIndex c = 0; c < a.cell_slots(); ++c) {
+    REQUIRE(a.alive(c) == b.alive(c));
+    if (!a.alive(c)) continue;
+    REQUIRE(a.id(c) == b.id(c));
+    for (int d = 0; d < 3; ++d) REQUIRE(a.position_data(c)[d] == b.position_data(c)[d]);
+  }
+  for (SimplexIndex s = 0; s < a.simplex_slots(); ++s) REQUIRE(a.simplex(s) == b.simplex(s));
+  CHECK(t1.done[kDivide] > 0);
+  CHECK(t1.done[kKill] > 0);
 }

@@ -154,3 +154,20 @@ TEST_CASE("2-2 on a flat boundary, refused where the surface is bent", "[runtime
   CHECK(!topo3d::flip22(bent, 0, 1));
   CHECK(bent.adjacent(0, 1));
 }
+
+TEST_CASE("quality maintenance brings crowded cells down by 3-2 flips", "[runtime3d][quality]") {
+  Complex k = mesh3d::sphere(1.5, 1500);
+  auto crowded = [&](int limit) {
+    int n = 0;
+    for (CellIndex c : k.cells()) n += int(k.valence(c)) > limit;
+    return n;
+  };
+  const int limit = 16;
+  const int before = crowded(limit);
+  REQUIRE(before > 10);
+  topo3d::QualityStats q = topo3d::improve_quality(k, {10.0, limit, 4});
+  REQUIRE_VALID(k);
+  INFO("cells above valence " << limit << ": " << before << " -> " << crowded(limit) << ", flips " << q.flips);
+  CHECK(crowded(limit) < before);
+  CHECK(q.min_dihedral_deg > 0);
+}

@@ -118,10 +118,6 @@ class Simulation {
   void rebuild_adjacency();
   // Barycentric dual measure of every cell slot into out (no allocation once warm).
   void accumulate_cell_volumes(std::vector<double>& out) const;
-  // Delaunay-ward flips (spec §5 step 6) of the edges whose opposite angles sum to more than
-  // pi: every edge is tested on the compact arrays, only offending ones are flipped, and the
-  // outer edges of each flipped quadrilateral are tested again, for at most max_passes rounds.
-  int balance_mesh(int max_passes);
 
   std::unique_ptr<ThreadPool> pool_;
   Adjacency adj_;
@@ -134,7 +130,6 @@ class Simulation {
   // Compact (live-cell) scratch arrays for the diffusion and physics libraries.
   std::vector<double> cx_, cy_, cvx_, cvy_, cmass_, cradius_, cfx_, cfy_, cvalue_;
   std::vector<std::pair<CellId, CellIndex>> acting_;  // cells that die or divide, by id
-  std::vector<std::array<CellIndex, 2>> flip_work_, flip_next_;
   collision::Detector collider_;
   diffusion::Diffuser diffuser_;
   physics::Physics<2> physics2_;

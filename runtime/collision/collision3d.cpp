@@ -332,6 +332,7 @@ void Detector3::build_boundary(const Mesh3& mesh) {
   stats_.boundary_triangles = boundary_.size();
   // Hash the boundary triangles into every grid cell their bounding boxes cover.
   const double limit = kGridLimit * h_;
+  // Returns false (visiting nothing) for a triangle that is not put in the grid.
   auto for_cells = [&](const std::array<std::int32_t, 3>& tri, auto&& visit) {
     Vec lo = at(mesh, tri[0]), hi = lo;
     for (int c = 1; c < 3; ++c)
@@ -340,17 +341,21 @@ void Detector3::build_boundary(const Mesh3& mesh) {
         lo[d] = std::min(lo[d], p[d]), hi[d] = std::max(hi[d], p[d]);
       }
     for (int d = 0; d < 3; ++d)
-      if (!(std::abs(lo[d]) < limit && std::abs(hi[d]) < limit)) return;
+      if (!(std::abs(lo[d]) < limit && std::abs(hi[d]) < limit)) return false;
     const std::int32_t i0 = floor_cell(lo[0]), i1 = floor_cell(hi[0]), j0 = floor_cell(lo[1]), j1 = floor_cell(hi[1]);
     const std::int32_t k0 = floor_cell(lo[2]), k1 = floor_cell(hi[2]);
-    if ((double(i1) - i0 + 1) * (double(j1) - j0 + 1) * (double(k1) - k0 + 1) > 512) return;  // found by the scan
+    if ((double(i1) - i0 + 1) * (double(j1) - j0 + 1) * (double(k1) - k0 + 1) > 512) return false;
     for (std::int32_t k = k0; k <= k1; ++k)
       for (std::int32_t j = j0; j <= j1; ++j)
         for (std::int32_t i = i0; i <= i1; ++i)
           if (const std::int64_t b = bucket_of(i, j, k); b >= 0) visit(static_cast<std::size_t>(b));
+    return true;
   };
   tri_offset_.assign(table_size_ + 1, 0);
-  for (const auto& tri : boundary_) for_cells(tri, [&](std::size_t b) { ++tri_offset_[b + 1]; });
+  oversized_.clear();
+  for (std::size_t f = 0; f < boundary_.size(); ++f)
+    if (!for_cells(boundary_[f], [&](std::size_t b) { ++tri_offset_[b + 1]; }))
+      oversized_.push_back(static_cast<std::uint32_t>(f));
   for (std::size_t b = 0; b < table_size_; ++b) tri_offset_[b + 1] += tri_offset_[b];
   tri_items_.resize(tri_offset_[table_size_]);
   tri_cursor_.assign(tri_offset_.begin(), tri_offset_.end() - 1);
@@ -386,6 +391,8 @@ std::int32_t Detector3::first_crossing(const Mesh3& mesh, std::int32_t v, const 
     for (std::uint32_t f = 0; f < boundary_.size(); ++f) consider(f);
     return best;
   }
+  // Triangles too big for the grid (or beyond it) are in no bucket: test them every time.
+  for (std::uint32_t f : oversized_) consider(f);
   // A triangle may sit in several of the cells visited (and in their hash buckets):
   // `consider` keeps the smallest (s, face), so meeting it twice changes nothing.
   for (std::int32_t k = k0; k <= k1; ++k)

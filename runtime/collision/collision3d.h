@@ -146,6 +146,9 @@ class Detector3 {
   std::vector<surface::BoundaryFace> faces_;
   std::vector<std::array<std::int32_t, 3>> boundary_;   // outward oriented
   std::vector<std::uint32_t> tri_offset_, tri_items_, tri_cursor_;
+  // Boundary triangles not in the grid (a corner beyond it, or a box over 512 grid cells):
+  // every crossing query tests them too.
+  std::vector<std::uint32_t> oversized_;
   // Spatial hash of the cells (counting sort into buckets).
   struct Item {  // a hashed cell with its grid cell and position (a bucket scan reads nothing else)
     std::int32_t i, j, k;

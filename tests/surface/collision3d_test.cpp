@@ -261,6 +261,45 @@ TEST_CASE("Heidelberger depths: a box pushed into another is pushed back along t
   CHECK(hops1 == 16);
 }
 
+TEST_CASE("a boundary triangle too big for the grid still stops the edges that cross it", "[collision3d]") {
+  // A: one cube [0,60]³ of six tetrahedra, so its face x = 60 is two triangles covering
+  // thousands of grid cells (the grid follows B's unit edges); B: unit cubes [58.5,70.5] ×
+  // [20,32]², layers x = 58.5 and 59.5 inside A. Everything is then turned (about z, then x)
+  // so the big faces' bounding boxes are not flat. B's short edges must find A's face by
+  // their crossings (hops 0 and 1), not fall back to the closest triangle.
+  TetBody body = test::box_body(1, 1, 1, 60.0);
+  const std::size_t a_cells = body.size();
+  append(body, test::box_body(12, 12, 12, 1.0), 58.5, 20, 20);
+  const double cz = std::cos(0.6), sz = std::sin(0.6), cx = std::cos(0.4), sx = std::sin(0.4);
+  auto turn = [&](double& x, double& y, double& z) {
+    const double x1 = cz * x - sz * y, y1 = sz * x + cz * y;
+    const double y2 = cx * y1 - sx * z, z2 = sx * y1 + cx * z;
+    x = x1, y = y2, z = z2;
+  };
+  std::vector<double> local_x = body.x;
+  for (std::size_t v = 0; v < body.size(); ++v) turn(body.x[v], body.y[v], body.z[v]);
+  double nx = 1, ny = 0, nz = 0;  // A's face normal, turned the same way
+  turn(nx, ny, nz);
+  collision::Detector3 detector;
+  const auto& contacts = detector.detect(mesh_of(body));
+  const double margin = collision::Params3{}.margin * detector.stats().cell_size;
+  REQUIRE(detector.stats().cell_size < 5);  // A's faces really are far bigger than a grid cell
+  std::size_t b_contacts = 0;
+  for (const auto& c : contacts) {
+    if (static_cast<std::size_t>(c.vertex) < a_cells) continue;
+    ++b_contacts;
+    const double x = local_x[c.vertex];
+    INFO("cell " << c.vertex << " at local x = " << x);
+    CHECK(c.hops == (x < 59 ? 1 : 0));
+    CHECK(c.nx == Approx(nx).margin(1e-9));
+    CHECK(c.ny == Approx(ny).margin(1e-9));
+    CHECK(c.nz == Approx(nz).margin(1e-9));
+    CHECK(c.depth == Approx(60 - x + margin).margin(1e-9));
+  }
+  CHECK(b_contacts == 2 * 13 * 13);
+  CHECK(detector.stats().closest_triangle_fallbacks == 0);
+}
+
 TEST_CASE("a part entirely inside another is sent to the closest boundary triangle", "[collision3d]") {
   TetBody body = test::box_body(6, 6, 6, 1.0);
   append(body, test::box_body(1, 1, 1, 0.5), 2.2, 2.3, 2.9);

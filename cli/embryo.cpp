@@ -149,7 +149,8 @@ std::optional<Organism> make_embryo(const model::Model& m, const std::vector<dou
   // about `cells` cells, radii at rest length.
   const int64_t cells = std::max<int64_t>(s.cells, 3);
   Complex k(2);
-  switch (s.kind) {
+  if (k3) k = std::move(*k3);  // --- 3D ---
+  else switch (s.kind) {
     case model::ShapeKind::Disk: k = mesh::disk(s.a, cells); break;
     case model::ShapeKind::Ellipse: k = mesh::ellipse(s.a, s.b, cells); break;
     case model::ShapeKind::Rect: k = mesh::rect(s.a, s.b, cells); break;

@@ -147,16 +147,23 @@ p = run(os.path.join(HERE, "run", "grow.genome"), os.path.join(WORK, "bad2"), "-
 assert "3D" in p.stderr, p.stderr
 print("formats: ok")
 
-# 4. The limb bud (examples/limb.genome, issue 5): the bud grows longer (along x, distal to the
-# AER) than it is wide. Kept short: a smaller embryo, faster growth, fewer steps.
+# 4. The limb bud (examples/limb.genome, issue 5): the organism, a sphere at first, grows out
+# along x (towards the AER) into a bud longer than it is wide. The example's 1500 steps take
+# minutes; after 500 (~1160 cells) the length/width ratio is ~1.16 (1.19 after 800).
 limb = os.path.join(ROOT, "examples", "limb.genome")
 lo = os.path.join(WORK, "limb")
-run(limb, lo, "--steps", "LIMB_STEPS", "--every", "LIMB_STEPS", "--format", "vtu", "--set", "growth_rate=LIMB_RATE")
-_, arr = read_vtu(os.path.join(lo, frames(lo)[-1]))
-pts = arr[("Points", "Points")]
-xs, ys, zs = pts[0::3], pts[1::3], pts[2::3]
-length = max(xs) - min(xs)
-width = max(max(ys) - min(ys), max(zs) - min(zs))
-print(f"limb: length {length:.3f} (x), width {width:.3f} (max of y, z), cells {len(xs)}")
+run(limb, lo, "--steps", "500", "--every", "500", "--format", "vtu")
+
+
+def extent(vtu):
+    pts = read_vtu(vtu)[1][("Points", "Points")]
+    xs, ys, zs = pts[0::3], pts[1::3], pts[2::3]
+    return max(xs) - min(xs), max(max(ys) - min(ys), max(zs) - min(zs)), xs
+
+
+l0, w0, _ = extent(os.path.join(lo, frames(lo)[0]))
+assert abs(l0 / w0 - 1) < 0.05, f"the limb embryo is not a sphere: {l0} x {w0}"
+length, width, xs = extent(os.path.join(lo, frames(lo)[-1]))
+print(f"limb: length {length:.3f} (x), width {width:.3f} (max of y, z), ratio {length / width:.3f}, cells {len(xs)}")
 assert length > 1.1 * width, f"the limb bud is not longer than it is wide: {length:.3f} vs {width:.3f}"
 print("run_3d: ok")

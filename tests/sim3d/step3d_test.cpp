@@ -135,7 +135,8 @@ Outcome run(int threads, int steps, bool rebuild_every_step) {
   }
   const Complex& k = static_cast<const Simulation&>(sim).organism().complex;
   const std::vector<std::string> problems = k.validate();
-  INFO((problems.empty() ? std::string() : problems[0]));
+  const std::string first_problem = problems.empty() ? std::string() : problems[0];
+  INFO(first_problem);
   REQUIRE(problems.empty());
   return {sim.state_hash(), cells0, k.cell_count()};
 }
@@ -150,12 +151,14 @@ TEST_CASE("The 3D step keeps the complex valid and is bit-identical for any thre
   CHECK(run(1, steps, true).hash == one.hash);
 }
 
-TEST_CASE("3D diffusion conserves the protein without sources and decay", "[sim3d]") {
+TEST_CASE("3D diffusion spreads the protein and keeps its amount without sources and decay", "[sim3d]") {
   GenomeSpec g;
   g.dimensions = 3;
   g.dt = 0.05;
   g.proteins = {{"A", 0.5, 0.0}};
   g.genes = {"g"};
+  g.spring = g.volume = 0;  // no forces: the cells stay put and the dual volumes with them
+  g.collisions = false;
   g.kernel = [](const SdsCells*, const SdsGlobals*, const SdsOutputs* o, int64_t b, int64_t e) {
     for (int64_t i = b; i < e; ++i) {
       o->gene_activity[0][i] = 0;
@@ -177,10 +180,11 @@ TEST_CASE("3D diffusion conserves the protein without sources and decay", "[sim3
   const double before = sim.protein_amount(0);
   for (int s = 0; s < 20; ++s) REQUIRE(sim.step());
   const Complex& k = static_cast<const Simulation&>(sim).organism().complex;
-  // The amount is measured on the tetrahedra at the end (physics moved the cells a little),
-  // so allow for the volume change; diffusion itself conserves Σ V P to the solver tolerance.
+  // Implicit diffusion conserves Σ V P (V the P1 dual volumes) to the solver's tolerance within
+  // a step; the mesh stage's quality flips move dual volume between cells between steps (the
+  // cells stay put), which changes Σ V P by ~0.1% over these 20 steps.
   const double after = sim.protein_amount(0);
-  CHECK(after == Approx(before).epsilon(0.05));
+  CHECK(after == Approx(before).epsilon(5e-3));
   // The step mixed the two halves: no cell keeps exactly 0 or 1.
   double lo = 1, hi = 0;
   for (CellIndex c : k.cells()) {

@@ -22,20 +22,38 @@ bool well_shaped(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen
   return std::isfinite(vol) && vol > kMinRelativeVolume * l2 * std::sqrt(l2);
 }
 
-double min_dihedral(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
-                    const Eigen::Vector3d& d) {
-  if ((b - a).cross(c - a).dot(d - a) <= 0) return 0;
-  // Outward normals of the faces opposite a, b, c, d.
+namespace {
+
+// The smallest n_i . n_j over pairs of outward unit face normals: the dihedral angle between
+// faces i and j is pi - acos(n_i . n_j), so the smallest angle belongs to the smallest dot.
+// -1 (angle 0) for an inverted or degenerate tetrahedron. No trigonometry: cheap to scan.
+double min_normal_dot(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                      const Eigen::Vector3d& d) {
+  if (!((b - a).cross(c - a).dot(d - a) > 0)) return -1;
   Eigen::Vector3d n[4] = {(c - b).cross(d - b), (d - a).cross(c - a), (b - a).cross(d - a), (c - a).cross(b - a)};
   for (auto& x : n) {
     double l = x.norm();
-    if (!(l > 0)) return 0;
+    if (!(l > 0)) return -1;
     x /= l;
   }
-  double best = M_PI;
+  double best = 1;
   for (int i = 0; i < 4; ++i)
-    for (int j = i + 1; j < 4; ++j) best = std::min(best, M_PI - std::acos(std::clamp(n[i].dot(n[j]), -1.0, 1.0)));
-  return best;
+    for (int j = i + 1; j < 4; ++j) best = std::min(best, n[i].dot(n[j]));
+  return std::max(best, -1.0);
+}
+
+double min_normal_dot(const Complex& k, SimplexIndex s) {
+  const Simplex& t = k.simplex(s);
+  return min_normal_dot(pos(k, t[0]), pos(k, t[1]), pos(k, t[2]), pos(k, t[3]));
+}
+
+double angle_of_dot(double dot) { return M_PI - std::acos(std::clamp(dot, -1.0, 1.0)); }
+
+}  // namespace
+
+double min_dihedral(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                    const Eigen::Vector3d& d) {
+  return angle_of_dot(min_normal_dot(a, b, c, d));
 }
 
 double min_dihedral(const Complex& k, SimplexIndex s) {
@@ -316,13 +334,23 @@ QualityStats measure_quality(const Complex& k, double threshold_deg) {
 
 QualityStats improve_quality(Complex& k, const QualityOptions& o) {
   QualityStats st;
+  const double poor_dot = -std::cos(o.min_dihedral_deg * M_PI / 180);  // below: a poor tetrahedron
   const double thr = o.min_dihedral_deg * M_PI / 180;
-  std::vector<SimplexIndex> poor;
+  thread_local std::vector<SimplexIndex> poor;
+  auto scan = [&] {
+    poor.clear();
+    double worst = 1;
+    for (SimplexIndex s = 0; s < k.simplex_slots(); ++s) {
+      if (!k.simplex_alive(s)) continue;
+      double d = min_normal_dot(k, s);
+      worst = std::min(worst, d);
+      if (d < poor_dot) poor.push_back(s);
+    }
+    return worst;
+  };
+  double worst = scan();
   for (int pass = 0; pass < o.max_passes; ++pass) {
     int before = st.flips;
-    poor.clear();
-    for (SimplexIndex s = 0; s < k.simplex_slots(); ++s)
-      if (k.simplex_alive(s) && min_dihedral(k, s) < thr) poor.push_back(s);
     for (SimplexIndex s : poor) {
       if (!k.simplex_alive(s)) continue;
       Flip best;
@@ -335,9 +363,11 @@ QualityStats improve_quality(Complex& k, const QualityOptions& o) {
       });
       if (found) apply(k, best), ++st.flips;
     }
-    // Valence: 3-2 flips on the edges of crowded cells, when they do not make quality worse.
+    // Valence: 3-2 flips on the edges of crowded cells, when they do not make quality worse. The
+    // tetrahedron count screens cells first (an interior cell's valence is tets/2 + 2).
     for (CellIndex c = 0; c < k.cell_slots(); ++c) {
-      if (!k.alive(c) || int(k.valence(c)) <= o.max_valence) continue;
+      if (!k.alive(c) || int(k.incident(c).size()) / 2 + 2 <= o.max_valence) continue;
+      if (int(k.valence(c)) <= o.max_valence) continue;
       for (CellIndex x : k.neighbours(c)) {
         Flip f;
         if (!plan_flip32(k, c, x, f)) continue;
@@ -349,11 +379,13 @@ QualityStats improve_quality(Complex& k, const QualityOptions& o) {
     }
     ++st.passes;
     if (st.flips == before) break;
+    worst = scan();
   }
-  QualityStats m = measure_quality(k, o.min_dihedral_deg);
-  m.flips = st.flips;
-  m.passes = st.passes;
-  return m;
+  st.below_threshold = int(poor.size());
+  st.min_dihedral_deg = angle_of_dot(worst) * 180 / M_PI;
+  for (CellIndex c = 0; c < k.cell_slots(); ++c)
+    if (k.alive(c)) st.max_valence = std::max(st.max_valence, int(k.incident(c).size()) / 2 + 2);
+  return st;
 }
 
 int smooth(Complex& k, int iterations) {

@@ -281,17 +281,18 @@ bool for_each_flip_of(const Complex& k, SimplexIndex s, Visit&& visit) {
   return false;
 }
 
+// Quality in dot space (min_normal_dot: higher is better, monotone in the smallest dihedral).
 double flip_quality_removed(const Complex& k, const Flip& f) {
-  double q = M_PI;
-  for (int i = 0; i < f.n_removed; ++i) q = std::min(q, min_dihedral(k, f.removed[i]));
+  double q = 1;
+  for (int i = 0; i < f.n_removed; ++i) q = std::min(q, min_normal_dot(k, f.removed[i]));
   return q;
 }
 
 double flip_quality_added(const Complex& k, const Flip& f) {
-  double q = M_PI;
+  double q = 1;
   for (int i = 0; i < f.n_added; ++i) {
     const Simplex& t = f.added[i];
-    q = std::min(q, min_dihedral(pos(k, t[0]), pos(k, t[1]), pos(k, t[2]), pos(k, t[3])));
+    q = std::min(q, min_normal_dot(pos(k, t[0]), pos(k, t[1]), pos(k, t[2]), pos(k, t[3])));
   }
   return q;
 }
@@ -335,7 +336,6 @@ QualityStats measure_quality(const Complex& k, double threshold_deg) {
 QualityStats improve_quality(Complex& k, const QualityOptions& o) {
   QualityStats st;
   const double poor_dot = -std::cos(o.min_dihedral_deg * M_PI / 180);  // below: a poor tetrahedron
-  const double thr = o.min_dihedral_deg * M_PI / 180;
   thread_local std::vector<SimplexIndex> poor;
   auto scan = [&] {
     poor.clear();
@@ -354,7 +354,7 @@ QualityStats improve_quality(Complex& k, const QualityOptions& o) {
     for (SimplexIndex s : poor) {
       if (!k.simplex_alive(s)) continue;
       Flip best;
-      double best_gain = 1e-3;
+      double best_gain = 1e-3;  // in dot units: about 1e-3 / sin(angle) radians
       bool found = false;
       for_each_flip_of(k, s, [&](const Flip& f) {
         double gain = flip_quality_added(k, f) - flip_quality_removed(k, f);
@@ -371,7 +371,7 @@ QualityStats improve_quality(Complex& k, const QualityOptions& o) {
       for (CellIndex x : k.neighbours(c)) {
         Flip f;
         if (!plan_flip32(k, c, x, f)) continue;
-        if (flip_quality_added(k, f) + 1e-12 >= std::min(thr, flip_quality_removed(k, f))) {
+        if (flip_quality_added(k, f) + 1e-12 >= std::min(poor_dot, flip_quality_removed(k, f))) {
           apply(k, f), ++st.flips;
           if (int(k.valence(c)) <= o.max_valence) break;
         }

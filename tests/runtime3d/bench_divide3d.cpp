@@ -30,6 +30,7 @@ struct Row {
   int start_cells;
   long divisions, failed;
   double seconds, cpu_seconds;  // wall (best of the repeats) and this thread's CPU time
+  double quality_cpu_seconds;   // one improve_quality() call on the divided complex (CPU)
 };
 
 double thread_cpu_seconds() {
@@ -49,7 +50,7 @@ Row bench(int cells, long divisions, int repeats) {
   who.resize(std::min<std::size_t>(who.size(), std::size_t(divisions)));
   std::vector<Eigen::Vector3d> dirs(who.size());
   for (auto& d : dirs) d = Eigen::Vector3d(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
-  Row row{int(embryo.cell_count()), long(who.size()), 0, INFINITY, INFINITY};
+  Row row{int(embryo.cell_count()), long(who.size()), 0, INFINITY, INFINITY, INFINITY};
   for (int rep = 0; rep < repeats; ++rep) {
     Complex k = embryo;
     long failed = 0;
@@ -60,6 +61,10 @@ Row bench(int cells, long divisions, int repeats) {
     double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (s < row.seconds) row.seconds = s, row.failed = failed;
     row.cpu_seconds = std::min(row.cpu_seconds, cpu);
+    // The mesh stage's quality pass on the grown complex (what a 3D step pays per step).
+    double q0 = thread_cpu_seconds();
+    topo3d::improve_quality(k);
+    row.quality_cpu_seconds = std::min(row.quality_cpu_seconds, thread_cpu_seconds() - q0);
     if (rep == 0 && !k.validate().empty()) std::fprintf(stderr, "invalid complex after the benchmark at %d cells\n", cells);
   }
   return row;
@@ -72,21 +77,22 @@ int main(int argc, char** argv) {
   int repeats = argc > 2 ? std::stoi(argv[2]) : 5;
   int largest = argc > 3 ? std::stoi(argv[3]) : 100000;
   // The machine may be shared: CPU time of this thread is the steadier measure.
-  std::printf("%12s %10s %8s %10s %14s %10s %18s\n", "start cells", "divisions", "failed", "seconds", "divisions/s",
-              "cpu s", "divisions/cpu-s");
+  std::printf("%12s %10s %8s %10s %14s %10s %18s %16s\n", "start cells", "divisions", "failed", "seconds", "divisions/s",
+              "cpu s", "divisions/cpu-s", "quality cpu ms");
   std::string json = "{\"bench\":\"divide3d\",\"rows\":[";
   bool first = true;
   for (int cells : {1000, 10000, 100000}) {
     if (cells > largest) break;
     Row r = bench(cells, divisions, repeats);
     double rate = (r.divisions - r.failed) / r.seconds, cpu_rate = (r.divisions - r.failed) / r.cpu_seconds;
-    std::printf("%12d %10ld %8ld %10.4f %14.0f %10.4f %18.0f\n", r.start_cells, r.divisions, r.failed, r.seconds, rate,
-                r.cpu_seconds, cpu_rate);
+    std::printf("%12d %10ld %8ld %10.4f %14.0f %10.4f %18.0f %16.2f\n", r.start_cells, r.divisions, r.failed, r.seconds,
+                rate, r.cpu_seconds, cpu_rate, 1e3 * r.quality_cpu_seconds);
     char buf[384];
     std::snprintf(buf, sizeof buf,
                   "%s{\"start_cells\":%d,\"divisions\":%ld,\"failed\":%ld,\"seconds\":%.6f,\"per_second\":%.0f,"
-                  "\"cpu_seconds\":%.6f,\"per_cpu_second\":%.0f}",
-                  first ? "" : ",", r.start_cells, r.divisions, r.failed, r.seconds, rate, r.cpu_seconds, cpu_rate);
+                  "\"cpu_seconds\":%.6f,\"per_cpu_second\":%.0f,\"quality_cpu_seconds\":%.6f}",
+                  first ? "" : ",", r.start_cells, r.divisions, r.failed, r.seconds, rate, r.cpu_seconds, cpu_rate,
+                  r.quality_cpu_seconds);
     json += buf;
     first = false;
   }

@@ -5,11 +5,11 @@
   (connected through the run's own simplices), and it spans the embryo across the
   anterior-posterior axis: it holds boundary cells of both long sides.
 - raising kr_low/kr_high moves the band's mean x toward the anterior (-x) strictly
-  monotonically over four settings, the band staying one spanning band each time.
+  monotonically over four settings (the defaults and three others), the band staying one spanning band each time.
 - N bands from N threshold pairs: tests/stdlib/genomes/three_bands.genome gives three
   disjoint spanning bands, ordered anterior to posterior by decreasing thresholds.
 Usage: test_segments.py SDSC OUT_DIR"""
-import os, sys
+import os, re, sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
@@ -42,7 +42,9 @@ xs = [f.x[i] for i in band]
 sdsrun.check(max(xs) - min(xs) < width / 3, "the band is a band, not a region: %.2f..%.2f of a %.1f-long embryo" %
              (min(xs), max(xs), width))
 
-centres = {(0.2, 0.5): sum(xs) / len(xs)}  # the defaults, measured above
+text = open(example).read()  # the defaults' thresholds, as the genome declares them
+defaults = tuple(float(re.search(r"^param %s = ([0-9.]+)" % n, text, re.M).group(1)) for n in ("kr_low", "kr_high"))
+centres = {defaults: sum(xs) / len(xs)}  # measured above
 for low, high in ((0.1, 0.3), (0.35, 0.65), (0.5, 0.8)):
     f, wall = sdsrun.run(sdsc, example, os.path.join(out, "kr_%g_%g" % (low, high)),
                          "--set", "kr_low=%g" % low, "--set", "kr_high=%g" % high, *FAST)

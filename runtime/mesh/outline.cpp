@@ -120,18 +120,24 @@ bool normalize(Outline& o, const std::string& name, std::string* error) {
                std::to_string(o.loops[l].size()) + " distinct vertices; a loop needs at least 3";
       return false;
     }
-    double a = signed_area(o.loops[l]);
-    double scale = (o.loops[l][0] - o.loops[l][1]).squaredNorm();
-    for (const auto& p : o.loops[l]) scale = std::max(scale, (p - o.loops[l][0]).squaredNorm());
-    if (!(std::abs(a) > 1e-12 * scale)) {
-      *error = where(name, o.first_line[l]) + "outline loop " + std::to_string(l + 1) +
-               " encloses no area (its vertices are collinear)";
-      return false;
-    }
   }
   if (o.loops.empty()) {
     *error = where(name, 0) + "the outline has no vertices (expected lines of 'x y')";
     return false;
+  }
+  for (std::size_t l = 0; l < o.loops.size(); ++l) {  // all vertices on one line
+    const auto& loop = o.loops[l];
+    Eigen::Vector2d far = loop[1];
+    for (const auto& p : loop)
+      if ((p - loop[0]).squaredNorm() > (far - loop[0]).squaredNorm()) far = p;
+    bool collinear = true;
+    for (const auto& p : loop)
+      collinear = collinear && std::abs(cross(far - loop[0], p - loop[0])) <= 1e-12 * (far - loop[0]).squaredNorm();
+    if (collinear) {
+      *error = where(name, o.first_line[l]) + "outline loop " + std::to_string(l + 1) +
+               " encloses no area (its vertices are collinear)";
+      return false;
+    }
   }
   // Edge intersections, with a uniform grid over the edges' bounding boxes (cell = mean edge).
   struct Edge {
@@ -183,6 +189,18 @@ bool normalize(Outline& o, const std::string& name, std::string* error) {
         *error = msg.str();
         return false;
       }
+  // A simple loop with no area has collinear vertices (checked after crossings, so that a
+  // symmetric bow-tie is reported as the crossing it is).
+  for (std::size_t l = 0; l < o.loops.size(); ++l) {
+    double a = signed_area(o.loops[l]);
+    double scale = (o.loops[l][0] - o.loops[l][1]).squaredNorm();
+    for (const auto& p : o.loops[l]) scale = std::max(scale, (p - o.loops[l][0]).squaredNorm());
+    if (!(std::abs(a) > 1e-12 * scale)) {
+      *error = where(name, o.first_line[l]) + "outline loop " + std::to_string(l + 1) +
+               " encloses no area (its vertices are collinear)";
+      return false;
+    }
+  }
   // Nesting depth of each loop (loops do not cross, so one vertex decides).
   for (std::size_t l = 0; l < o.loops.size(); ++l) {
     int depth = 0;

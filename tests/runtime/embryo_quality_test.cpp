@@ -180,6 +180,7 @@ TEST_CASE("outline: bad input gives file:line errors", "[runtime][embryo][outlin
   fails("0 0\n1 1\n2 2\n", "bad.txt:1: outline loop 1 encloses no area");
   fails("0 0\n3 2\n3 0\n0 3\n", "bad.txt:3: the outline intersects itself: edge 1 of loop 1 (the edge from line 1) and edge 3");
   fails("0 0\n4 0\n4 4\n0 4\n\n2 2\n6 2\n6 3\n", "the outline intersects itself");
+  fails("0 0\n2 2\n2 0\n0 2\n", "the outline intersects itself");  // a bow-tie of zero net area
   fails("v 0 0\nv 1 0\nl 1 5\n", "bad.txt:3: vertex index 5 is out of range");
   fails("0 0\nv 1 0\n", "bad.txt:2: an OBJ line");
   mesh::Outline o;

@@ -26,20 +26,6 @@ struct Stats {
   long balance_flips = 0, maintain_flips = 0, ops = 0;
 };
 
-// The triangle of c's star that dir points into, as (p, q); false if none.
-bool sector(const Complex& k, CellIndex c, const Eigen::Vector2d& dir, CellIndex& p, CellIndex& q) {
-  for (SimplexIndex s : k.incident(c)) {
-    const Simplex& t = k.simplex(s);
-    int i = t[0] == c ? 0 : t[1] == c ? 1 : 2;
-    Eigen::Vector2d u = k.pos2(t[(i + 1) % 3]) - k.pos2(c), v = k.pos2(t[(i + 2) % 3]) - k.pos2(c);
-    if (u.x() * dir.y() - u.y() * dir.x() >= 0 && dir.x() * v.y() - dir.y() * v.x() > 0) {
-      p = t[(i + 1) % 3], q = t[(i + 2) % 3];
-      return true;
-    }
-  }
-  return false;
-}
-
 bool star_positive(const Complex& k, CellIndex c) {
   for (SimplexIndex s : k.incident(c))
     if (!(k.signed_volume(s) > 0)) return false;

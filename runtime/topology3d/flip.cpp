@@ -336,23 +336,29 @@ QualityStats measure_quality(const Complex& k, double threshold_deg) {
 QualityStats improve_quality(Complex& k, const QualityOptions& o) {
   QualityStats st;
   const double poor_dot = -std::cos(o.min_dihedral_deg * M_PI / 180);  // below: a poor tetrahedron
-  thread_local std::vector<SimplexIndex> poor;
-  auto scan = [&] {
-    poor.clear();
-    double worst = 1;
-    for (SimplexIndex s = 0; s < k.simplex_slots(); ++s) {
-      if (!k.simplex_alive(s)) continue;
-      double d = min_normal_dot(k, s);
-      worst = std::min(worst, d);
-      if (d < poor_dot) poor.push_back(s);
-    }
-    return worst;
+  thread_local std::vector<SimplexIndex> poor, fresh;
+  // Tetrahedra the flips of a pass create: a later pass looks only at those (a poor tetrahedron
+  // no flip could improve is not re-examined pass after pass).
+  fresh.clear();
+  auto do_flip = [&](const Flip& f) {
+    for (int i = 0; i < f.n_removed; ++i) k.remove_simplex(f.removed[i]);
+    for (int i = 0; i < f.n_added; ++i) fresh.push_back(k.add_simplex(f.added[i]));
+    detail::heavy_validate(k, "flip");
+    ++st.flips;
   };
-  double worst = scan();
-  for (int pass = 0; pass < o.max_passes; ++pass) {
-    int before = st.flips;
+  poor.clear();
+  double worst = 1;
+  for (SimplexIndex s = 0; s < k.simplex_slots(); ++s) {
+    if (!k.simplex_alive(s)) continue;
+    double d = min_normal_dot(k, s);
+    worst = std::min(worst, d);
+    if (d < poor_dot) poor.push_back(s);
+  }
+  int remaining = int(poor.size());
+  for (int pass = 0; pass < o.max_passes && (pass == 0 || !poor.empty()); ++pass) {
+    fresh.clear();
     for (SimplexIndex s : poor) {
-      if (!k.simplex_alive(s)) continue;
+      if (!k.simplex_alive(s) || min_normal_dot(k, s) >= poor_dot) continue;
       Flip best;
       double best_gain = 1e-3;  // in dot units: about 1e-3 / sin(angle) radians
       bool found = false;
@@ -361,27 +367,40 @@ QualityStats improve_quality(Complex& k, const QualityOptions& o) {
         if (gain > best_gain) best = f, best_gain = gain, found = true;
         return false;
       });
-      if (found) apply(k, best), ++st.flips;
+      if (found) do_flip(best);
     }
     // Valence: 3-2 flips on the edges of crowded cells, when they do not make quality worse. The
     // tetrahedron count screens cells first (an interior cell's valence is tets/2 + 2).
-    for (CellIndex c = 0; c < k.cell_slots(); ++c) {
-      if (!k.alive(c) || int(k.incident(c).size()) / 2 + 2 <= o.max_valence) continue;
-      if (int(k.valence(c)) <= o.max_valence) continue;
-      for (CellIndex x : k.neighbours(c)) {
-        Flip f;
-        if (!plan_flip32(k, c, x, f)) continue;
-        if (flip_quality_added(k, f) + 1e-12 >= std::min(poor_dot, flip_quality_removed(k, f))) {
-          apply(k, f), ++st.flips;
-          if (int(k.valence(c)) <= o.max_valence) break;
+    if (pass == 0)
+      for (CellIndex c = 0; c < k.cell_slots(); ++c) {
+        if (!k.alive(c) || int(k.incident(c).size()) / 2 + 2 <= o.max_valence) continue;
+        if (int(k.valence(c)) <= o.max_valence) continue;
+        for (CellIndex x : k.neighbours(c)) {
+          Flip f;
+          if (!plan_flip32(k, c, x, f)) continue;
+          if (flip_quality_added(k, f) + 1e-12 >= std::min(poor_dot, flip_quality_removed(k, f))) {
+            do_flip(f);
+            if (int(k.valence(c)) <= o.max_valence) break;
+          }
         }
       }
-    }
     ++st.passes;
-    if (st.flips == before) break;
-    worst = scan();
+    poor.clear();
+    for (SimplexIndex s : fresh)
+      if (k.simplex_alive(s) && min_normal_dot(k, s) < poor_dot) poor.push_back(s);
   }
-  st.below_threshold = int(poor.size());
+  // Final summary: one more scan (dot products only).
+  if (st.flips > 0) {
+    worst = 1;
+    remaining = 0;
+    for (SimplexIndex s = 0; s < k.simplex_slots(); ++s) {
+      if (!k.simplex_alive(s)) continue;
+      double d = min_normal_dot(k, s);
+      worst = std::min(worst, d);
+      remaining += d < poor_dot;
+    }
+  }
+  st.below_threshold = remaining;
   st.min_dihedral_deg = angle_of_dot(worst) * 180 / M_PI;
   for (CellIndex c = 0; c < k.cell_slots(); ++c)
     if (k.alive(c)) st.max_valence = std::max(st.max_valence, int(k.incident(c).size()) / 2 + 2);

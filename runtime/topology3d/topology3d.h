@@ -140,8 +140,9 @@ struct QualityStats {
 };
 // Deterministic sweeps in slot order: of the flips (2-3, 3-2, 4-4, and 2-2 on flat boundary)
 // that remove a poor tetrahedron, the one that most raises the smallest dihedral angle among the
-// tetrahedra it replaces is done. The scans compare face-normal dot products (no trigonometry);
-// later passes run only if the previous one flipped. The returned max_valence is estimated from
+// tetrahedra it replaces is done, and (first pass) 3-2 flips on crowded cells. The scans compare
+// face-normal dot products (no trigonometry); later passes look only at the poor tetrahedra the
+// previous pass created. The returned max_valence is estimated from
 // tetrahedron counts (tets/2 + 2: exact for interior cells); measure_quality() is exact.
 QualityStats improve_quality(Complex& k, const QualityOptions& o = {});
 // Moves each interior cell towards the centre of its neighbours (all the way, else half way)

@@ -27,6 +27,12 @@ double min_angle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen
   return std::min({angle_at(a, b, c), angle_at(b, c, a), angle_at(c, a, b)});
 }
 
+// Product of the two largest of three squared lengths.
+double two_longest(double l0, double l1, double l2) {
+  if (l0 <= l1 && l0 <= l2) return l1 * l2;
+  return l1 <= l2 ? l0 * l2 : l0 * l1;
+}
+
 int max_of(const ValenceBounds& v, bool boundary) { return boundary ? v.max_boundary : v.max_interior; }
 int min_of(const ValenceBounds& v, bool boundary) { return boundary ? v.min_boundary : v.min_interior; }
 
@@ -67,7 +73,12 @@ int lawson(Complex& k, std::vector<Edge>& work, const std::vector<std::uint8_t>*
     work.pop_back();
     EdgeStar e;
     if (!edge_star(k, a, b, e)) continue;
-    double sum = angle_at(k.pos2(e.c), k.pos2(a), k.pos2(b)) + angle_at(k.pos2(e.d), k.pos2(a), k.pos2(b));
+    // alpha + beta > pi  <=>  cot alpha + cot beta < 0 (both in (0, pi)): the cheap screen;
+    // the angles themselves decide against the tolerance.
+    const Eigen::Vector2d pa = k.pos2(a), pb = k.pos2(b), pc = k.pos2(e.c), pd = k.pos2(e.d);
+    const double cc = std::abs(cross(pa - pc, pb - pc)), cd = std::abs(cross(pa - pd, pb - pd));
+    if ((pa - pc).dot(pb - pc) * cd + (pa - pd).dot(pb - pd) * cc >= 0) continue;
+    double sum = angle_at(pc, pa, pb) + angle_at(pd, pa, pb);
     bool mv = moving && ((a < moving->size() && (*moving)[a]) || (b < moving->size() && (*moving)[b]));
     double tol = mv ? kMoveSlack : 1e-9;
     if (!(sum > M_PI + tol)) continue;
@@ -265,12 +276,10 @@ bool move_flip(Complex& k, CellIndex c, const Eigen::Vector2d& dir, double slack
 bool is_flat(const Complex& k, SimplexIndex s) {
   const Simplex& t = k.simplex(s);
   const Eigen::Vector2d a = k.pos2(t[0]), b = k.pos2(t[1]), c = k.pos2(t[2]);
-  double l[3] = {(b - c).squaredNorm(), (c - a).squaredNorm(), (a - b).squaredNorm()};
-  std::sort(l, l + 3);
   // The smallest angle lies between the two longest edges: sin^2 = cross^2 / (l1^2 l2^2).
   double cr = cross(b - a, c - a);
   double s2 = std::sin(kFlatAngle);
-  return cr * cr < s2 * s2 * l[1] * l[2];
+  return cr * cr < s2 * s2 * two_longest((b - c).squaredNorm(), (c - a).squaredNorm(), (a - b).squaredNorm());
 }
 
 bool flip_flat(Complex& k, SimplexIndex s, const ValenceBounds& bounds) {
@@ -305,9 +314,7 @@ MaintenanceReport maintain(Complex& k, const double* move_x, const double* move_
     if (u.dot(v) < 0) work.emplace_back(t[1], t[2]);
     if (u.dot(w) > 0) work.emplace_back(t[2], t[0]);
     if (v.dot(w) < 0) work.emplace_back(t[0], t[1]);
-    double l[3] = {u.squaredNorm(), v.squaredNorm(), w.squaredNorm()};
-    std::sort(l, l + 3);
-    if (cr * cr < s2 * l[1] * l[2]) flat.push_back(s);
+    if (cr * cr < s2 * two_longest(u.squaredNorm(), v.squaredNorm(), w.squaredNorm())) flat.push_back(s);
   }
   // (1) Inverted triangles.
   if (!bad.empty()) r.inverted_flips = repair_inverted(k, bad, &work);

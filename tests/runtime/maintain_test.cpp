@@ -6,6 +6,9 @@
 #include "mesh/random.h"
 #include "topology/topology2d.h"
 
+#include <chrono>
+#include <cstdio>
+
 using namespace sds;
 using namespace sds::test;
 namespace t2 = sds::topo2d;
@@ -228,4 +231,18 @@ TEST_CASE("maintain repairs inverted triangles by edge exchange", "[runtime][mai
   CHECK(r.inverted_flips >= 1);
   CHECK(r.inverted_left == 0);
   require_valid(k);
+}
+
+TEST_CASE("maintain: cost of one pass on a 10^5-cell embryo", "[.][bench][maintain]") {
+  Complex k = mesh::disk(100, 100000);
+  t2::maintain(k);
+  for (int round = 0; round < 3; ++round) {
+    auto t0 = std::chrono::steady_clock::now();
+    t2::MaintenanceReport r;
+    for (int rep = 0; rep < 10; ++rep) r = t2::maintain(k);
+    t0 += (std::chrono::steady_clock::now() - t0) * 9 / 10;  // one of the ten
+    double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("maintain on %zu cells: %.2f ms (%.1f ns/cell), flips %d\n", k.cell_count(), secs * 1e3,
+                secs * 1e9 / double(k.cell_count()), r.delaunay_flips + r.valence_flips + r.flat_flips);
+  }
 }

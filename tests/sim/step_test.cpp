@@ -208,8 +208,8 @@ GenomeSpec test_genome() {
   return g;
 }
 
-Organism test_organism() {
-  Organism o(mesh::disk_embryo(12, 1.0, 0.1, 5));
+Organism test_organism(double radius = 12) {
+  Organism o(mesh::disk_embryo(radius, 1.0, 0.1, 5));
   o.resize(1, 1, 1);
   for (CellIndex c : o.complex.cells()) {
     o.protein[0][c] = o.complex.position_data(c)[0] < -3 ? 1.0 : 0.0;
@@ -218,8 +218,8 @@ Organism test_organism() {
   return o;
 }
 
-uint64_t run(int threads, int steps, bool rebuild_every_step) {
-  Simulation sim(test_genome(), test_organism(), threads);
+uint64_t run(int threads, int steps, bool rebuild_every_step, double radius = 12) {
+  Simulation sim(test_genome(), test_organism(radius), threads);
   for (int s = 0; s < steps; ++s) {
     if (rebuild_every_step) (void)sim.organism();  // mutable access: the connectivity is rebuilt
     const bool ok = sim.step();
@@ -243,4 +243,15 @@ TEST_CASE("The step is bit-identical for any thread count and with connectivity 
   const std::size_t before = sim.organism().complex.cell_count();
   for (int s = 0; s < steps; ++s) REQUIRE(sim.step());
   CHECK(sim.organism().complex.cell_count() != before);
+}
+
+TEST_CASE("The step is bit-identical for any thread count when the work really is split into chunks", "[sim][step]") {
+  // A disk of radius 70 has ~17,000 cells: every parallel section (kernel ranges, diffusion
+  // rows, physics terms) has several chunks, so 2 and 3 threads do run them concurrently.
+  const Organism big = test_organism(70);
+  REQUIRE(chunk_count(big.complex.cell_count()) >= 4);
+  const int steps = 8;
+  const uint64_t one = run(1, steps, false, 70);
+  CHECK(run(2, steps, false, 70) == one);
+  CHECK(run(3, steps, false, 70) == one);
 }

@@ -196,8 +196,11 @@ TEST_CASE("without a collision response the same arms interpenetrate", "[collisi
   Outcome without = run_u(false, 600);
   INFO("without collisions: " << without.error << " inside " << without.worst_inside << ", crossings "
                               << without.worst_crossings << ", gap " << without.gap);
-  CHECK((!without.ran || without.worst_inside > 0 || without.worst_crossings > 0));
-  CHECK((!without.ran || without.gap < 0));
+  // It must run to the end: a run that failed early would not show the arms passing through.
+  REQUIRE(without.ran);
+  CHECK(without.worst_inside > 0);
+  CHECK(without.worst_crossings > 0);
+  CHECK(without.gap < 0);
 }
 
 TEST_CASE("random divisions through the real step keep valence bounded and triangles shaped", "[collision][sim][valence]") {

@@ -35,8 +35,10 @@ void Adjacency3::build(const Complex& k, Adjacency& a) {
       cell_tets[static_cast<std::size_t>(fill_[static_cast<std::size_t>(tets[t][j])]++)] =
           static_cast<std::int32_t>(4 * t + j);
 
-  // Per cell: neighbours = the other corners of its tetrahedra (sorted, unique); on the
-  // boundary when an edge of its link (the faces opposite it) lies on one link triangle only.
+  // Per cell: neighbours = the other corners of its tetrahedra (sorted, unique). On the boundary
+  // is read off the counts (the link of a cell is a triangulated sphere or disk, spec §6): a
+  // sphere of V vertices has F = 2V - 4 triangles (Euler, every edge in two); a disk with B >= 3
+  // boundary edges has F = 2V - 2 - B, never 2V - 4.
   a.row_start.resize(n + 1);
   a.row_start[0] = 0;
   a.neighbour.clear();
@@ -44,35 +46,19 @@ void Adjacency3::build(const Complex& k, Adjacency& a) {
   a.max_valence = 0;
   for (std::size_t i = 0; i < n; ++i) {
     corners_.clear();
-    link_edges_.clear();
     for (std::int32_t e = tet_start[i]; e < tet_start[i + 1]; ++e) {
       const auto& t = tets[static_cast<std::size_t>(cell_tets[static_cast<std::size_t>(e)] / 4)];
       const int me = cell_tets[static_cast<std::size_t>(e)] % 4;
-      std::int32_t o[3];
-      int m = 0;
       for (int j = 0; j < 4; ++j)
-        if (j != me) o[m++] = t[static_cast<std::size_t>(j)];
-      for (int j = 0; j < 3; ++j) {
-        corners_.push_back(o[j]);
-        const std::int32_t u = o[j], v = o[(j + 1) % 3];
-        link_edges_.push_back({std::min(u, v), std::max(u, v)});
-      }
+        if (j != me) corners_.push_back(t[static_cast<std::size_t>(j)]);
     }
     std::sort(corners_.begin(), corners_.end());
     corners_.erase(std::unique(corners_.begin(), corners_.end()), corners_.end());
     a.neighbour.insert(a.neighbour.end(), corners_.begin(), corners_.end());
     a.row_start[i + 1] = static_cast<std::int32_t>(a.neighbour.size());
-    a.max_valence = std::max(a.max_valence, static_cast<int>(corners_.size()));
-    std::sort(link_edges_.begin(), link_edges_.end());
-    for (std::size_t e = 0; e < link_edges_.size();) {
-      std::size_t f = e + 1;
-      while (f < link_edges_.size() && link_edges_[f] == link_edges_[e]) ++f;
-      if (f - e == 1) {
-        a.on_boundary[i] = 1;
-        break;
-      }
-      e = f;
-    }
+    const auto valence = static_cast<std::int32_t>(corners_.size());
+    a.max_valence = std::max(a.max_valence, static_cast<int>(valence));
+    a.on_boundary[i] = tet_start[i + 1] - tet_start[i] != 2 * valence - 4;
   }
   // Edges (a < b) in (a, b) order; cell_edges in the layout of row_start as 2·edge + side.
   a.edges.clear();

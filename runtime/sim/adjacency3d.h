@@ -27,7 +27,6 @@ struct Adjacency3 {
  private:
   std::vector<std::int32_t> fill_;                       // incidence cursors (scratch)
   std::vector<std::int32_t> corners_;                    // one cell's star corners (scratch)
-  std::vector<std::array<std::int32_t, 2>> link_edges_;  // one cell's link edges (scratch)
 };
 
 }  // namespace sds

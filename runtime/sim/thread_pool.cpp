@@ -1,5 +1,7 @@
 #include "sim/thread_pool.h"
 
+#include <utility>
+
 namespace sds {
 
 ThreadPool::ThreadPool(int threads) {
@@ -21,7 +23,16 @@ ThreadPool::~ThreadPool() {
 }
 
 void ThreadPool::take_chunks() {
-  for (std::size_t c = next_.fetch_add(1); c < chunks_; c = next_.fetch_add(1)) (*body_)(c);
+  // An exception (bad_alloc in a body, say) must not escape a worker (std::terminate) nor
+  // unwind run() while workers still call *body_: the first one is kept, the remaining
+  // chunks are skipped, and run() rethrows it once every thread has stopped.
+  try {
+    for (std::size_t c = next_.fetch_add(1); c < chunks_; c = next_.fetch_add(1)) (*body_)(c);
+  } catch (...) {
+    next_.store(chunks_);
+    std::lock_guard<std::mutex> lock(error_mutex_);
+    if (!error_) error_ = std::current_exception();
+  }
 }
 
 void ThreadPool::work(std::uint64_t& seen) {
@@ -59,6 +70,11 @@ void ThreadPool::run(std::size_t chunks, const std::function<void(std::size_t)>&
   take_chunks();
   std::unique_lock<std::mutex> lock(mutex_);
   done_.wait(lock, [&] { return busy_.load() == 0; });
+  lock.unlock();
+  if (error_) {
+    std::exception_ptr e = std::exchange(error_, nullptr);
+    std::rethrow_exception(e);
+  }
 }
 
 }  // namespace sds

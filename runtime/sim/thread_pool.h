@@ -5,6 +5,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <exception>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -36,6 +37,8 @@ class ThreadPool final : public ChunkRunner {
   std::size_t chunks_ = 0;
   std::atomic<std::size_t> next_{0};
   std::atomic<int> busy_{0};
+  std::mutex error_mutex_;
+  std::exception_ptr error_;  // the first exception a chunk threw in this section
 };
 
 }  // namespace sds

@@ -12,6 +12,8 @@
 #include "topology/topology2d.h"
 
 #include <algorithm>
+#include <atomic>
+#include <stdexcept>
 #include <cmath>
 #include <random>
 #include <thread>
@@ -254,4 +256,23 @@ TEST_CASE("The step is bit-identical for any thread count when the work really i
   const uint64_t one = run(1, steps, false, 70);
   CHECK(run(2, steps, false, 70) == one);
   CHECK(run(3, steps, false, 70) == one);
+}
+
+TEST_CASE("An exception in a chunk reaches the caller after every thread stopped; the pool stays usable",
+          "[sim][step][pool]") {
+  ThreadPool pool(3);
+  for (int round = 0; round < 20; ++round) {
+    std::vector<std::atomic<int>> calls(64);
+    CHECK_THROWS_AS(pool.run(64,
+                             [&](std::size_t c) {
+                               ++calls[c];
+                               if (c == 17) throw std::runtime_error("chunk 17");
+                             }),
+                    std::runtime_error);
+    for (const auto& n : calls) CHECK(n.load() <= 1);
+    CHECK(calls[17].load() == 1);
+    std::vector<int> seen(64, 0);
+    pool.run(64, [&](std::size_t c) { ++seen[c]; });  // distinct elements: no race
+    CHECK(std::count(seen.begin(), seen.end(), 1) == 64);
+  }
 }

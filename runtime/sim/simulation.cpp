@@ -465,10 +465,34 @@ bool Simulation::stage_mesh() {
 }
 
 double Simulation::protein_amount(size_t p) const {
-  std::vector<double> v = cell_volumes();
+  // Σ V_i P_i with the diffusion solver's own dual measure of the current geometry (the
+  // amount the protein stage conserves): mixed Voronoi areas in 2D; in 3D a quarter of each
+  // incident tetrahedron, which is also what cell_volumes() gives.
+  const Complex& k = org_.complex;
+  if (k.dim() != 2) {
+    std::vector<double> v = cell_volumes();
+    double sum = 0;
+    for (CellIndex c = 0; c < k.cell_slots(); ++c)
+      if (k.alive(c)) sum += v[c] * org_.protein[p][c];
+    return sum;
+  }
+  std::vector<CellIndex> live = k.cells();
+  std::vector<int32_t> compact(k.cell_slots(), -1);
+  std::vector<double> x(live.size()), y(live.size());
+  for (size_t i = 0; i < live.size(); ++i) {
+    compact[live[i]] = static_cast<int32_t>(i);
+    x[i] = k.position_data(live[i])[0];
+    y[i] = k.position_data(live[i])[1];
+  }
+  std::vector<std::array<int32_t, 3>> triangles;
+  triangles.reserve(k.simplex_count());
+  for (SimplexIndex s : k.simplices()) {
+    const Simplex& t = k.simplex(s);
+    triangles.push_back({compact[t[0]], compact[t[1]], compact[t[2]]});
+  }
+  const diffusion::Operator op = diffusion::build_operator_2d(x, y, triangles);
   double sum = 0;
-  for (CellIndex c = 0; c < org_.complex.cell_slots(); ++c)
-    if (org_.complex.alive(c)) sum += v[c] * org_.protein[p][c];
+  for (size_t i = 0; i < live.size(); ++i) sum += op.volume[i] * org_.protein[p][live[i]];
   return sum;
 }
 

@@ -276,3 +276,45 @@ TEST_CASE("An exception in a chunk reaches the caller after every thread stopped
     CHECK(std::count(seen.begin(), seen.end(), 1) == 64);
   }
 }
+
+namespace {
+// Nothing but a protein diffusing: no production, growth, movement or action.
+void diffusion_only_kernel(const SdsCells*, const SdsGlobals*, const SdsOutputs* o, int64_t begin, int64_t end) {
+  for (int64_t i = begin; i < end; ++i) {
+    o->gene_activity[0][i] = 0;
+    o->protein_rate[0][i] = 0;
+    o->growth[i] = 0;
+    o->move_x[i] = o->move_y[i] = o->move_z[i] = 0;
+    o->divide[i] = 0;
+    o->divide_x[i] = o->divide_y[i] = o->divide_z[i] = 0;
+    o->die[i] = 0;
+    o->become[i] = -1;
+    o->state_value[0][i] = 0;
+    o->state_set[0][i] = 0;
+    o->protein_value[0][i] = 0;
+    o->protein_set[0][i] = 0;
+  }
+}
+}  // namespace
+
+TEST_CASE("protein_amount (stats.csv's totals) is the amount pure diffusion conserves", "[sim][step][diffusion]") {
+  GenomeSpec g = test_genome();
+  g.kernel = diffusion_only_kernel;
+  g.proteins = {{"A", 0.5, 0.0}};
+  g.spring = 0;  // no forces: the geometry, and so every cell's dual measure, stays put
+  g.volume = 0;
+  Simulation sim(g, test_organism(), 1);
+  // The first step's mesh maintenance makes the jittered embryo Delaunay (flips change the
+  // dual measures); from then on the geometry stays put.
+  REQUIRE(sim.step());
+  const double before = sim.protein_amount(0);
+  REQUIRE(before > 1);
+  for (int s = 0; s < 30; ++s) REQUIRE(sim.step());
+  CHECK(sim.protein_amount(0) == Approx(before).epsilon(1e-12));
+  // ... while the protein did spread from x < -3 (the check is not about a frozen field).
+  const Simulation& done = sim;
+  std::size_t reached = 0;
+  for (CellIndex c : done.organism().complex.cells())
+    reached += done.organism().complex.position_data(c)[0] > -2.5 && done.organism().protein[0][c] > 1e-3;
+  CHECK(reached > 5);
+}

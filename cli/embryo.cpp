@@ -143,6 +143,13 @@ std::optional<Complex> embryo_3d(const model::Shape& s, std::string* error) {
 
 std::optional<Organism> make_embryo(const model::Model& m, const std::vector<double>& params, std::string* error) {
   const model::Shape& s = m.shape;
+  // A count beyond world.max_cells would fail after the mesher's work (hours for 10^9 cells):
+  // refuse it first, as the run's max_cells failure (spec §7, exit 3).
+  if (s.cells > m.world.max_cells) {
+    *error = "the embryo asks for " + std::to_string(s.cells) + " cells, more than world.max_cells = " +
+             std::to_string(m.world.max_cells);
+    return std::nullopt;
+  }
   std::optional<Complex> k3;  // --- 3D ---
   if (m.world.dimensions == 3 && !(k3 = embryo_3d(s, error))) return std::nullopt;
   // Quality embryos (runtime/mesh/fill.h): the shape filled with well-shaped triangles at
@@ -150,7 +157,8 @@ std::optional<Organism> make_embryo(const model::Model& m, const std::vector<dou
   const int64_t cells = std::max<int64_t>(s.cells, 3);
   Complex k(2);
   if (k3) k = std::move(*k3);  // --- 3D ---
-  else switch (s.kind) {
+  else try {
+    switch (s.kind) {
     case model::ShapeKind::Disk: k = mesh::disk(s.a, cells); break;
     case model::ShapeKind::Ellipse: k = mesh::ellipse(s.a, s.b, cells); break;
     case model::ShapeKind::Rect: k = mesh::rect(s.a, s.b, cells); break;
@@ -162,8 +170,12 @@ std::optional<Organism> make_embryo(const model::Model& m, const std::vector<dou
       break;
     }
     default:
-      *error = std::string("'") + model::to_string(s.kind) + "' embryos are not supported by this runtime yet";
+      *error = std::string("'") + model::to_string(s.kind) + "' is a 3D shape; a 2D world needs disk, ellipse, rect or mesh";
       return std::nullopt;
+    }
+  } catch (const std::exception& e) {  // the mesher's refusals (sizes, memory): the user's to fix
+    *error = std::string(model::to_string(s.kind)) + " embryo: " + e.what();
+    return std::nullopt;
   }
   Organism org(std::move(k));
   org.resize(m.proteins.size(), m.states.size(), m.genes.size());

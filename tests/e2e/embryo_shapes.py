@@ -93,6 +93,12 @@ bad = os.path.join(HERE, "embryo", "bowtie.txt")
 _, p = run("bad_outline", "gene idle { }\n" + WORLD % "" + 'embryo { shape = mesh("%s"); }\n' % bad, expect=3)
 assert "bowtie.txt:" in p.stderr and "intersects itself" in p.stderr, p.stderr
 
+# An embryo bigger than world.max_cells is refused before it is meshed (exit 3; meshing 10^9
+# cells would take hours and the message would then give the built count).
+_, p = run("too_many", "gene idle { }\n" + WORLD % "max_cells = 1000;" + "embryo { shape = disk(radius = 3000, cells = 1000000000); }\n",
+           expect=3)
+assert "1000000000 cells, more than world.max_cells = 1000" in p.stderr, p.stderr
+
 # Two lobes pushed together: the arms of the U (y > 0.5) move toward x = 0.
 PUSH = "gene push { when y > 0.5; move along (-x, 0) speed 3; }\n"
 results = {}

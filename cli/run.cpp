@@ -274,6 +274,15 @@ RunOutcome run_genome(const model::Model& m, const std::string& genome_path, con
     }
   }
   if (opt.progress) std::fprintf(stderr, "\n");
+  if (const Simulation::ActionCounts& a = sim.action_counts(); a.refused_divisions + a.refused_deaths > 0)
+    std::fprintf(stderr,
+                 "%s: note: %lld of %lld divisions and %lld of %lld deaths were refused when asked (the complex could "
+                 "not keep its invariants; such a cell stays as it was and tries again while its genes ask); the first "
+                 "at step %lld, cell %llu\n",
+                 name.c_str(), static_cast<long long>(a.refused_divisions),
+                 static_cast<long long>(a.divisions + a.refused_divisions), static_cast<long long>(a.refused_deaths),
+                 static_cast<long long>(a.deaths + a.refused_deaths), static_cast<long long>(a.first_refused_step),
+                 static_cast<unsigned long long>(a.first_refused_cell));
   out.steps = steps;
   out.state_hash = sim.state_hash();
   out.cells = static_cast<int64_t>(sim.organism().complex.cell_count());

@@ -283,6 +283,14 @@ bool Simulation::stage_growth() {
 // slots; death and division change the complex and run in increasing cell id (only the
 // cells that ask are sorted). A cell that asks to die does nothing else.
 // Any topological operation added here must set topology_changed_.
+void Simulation::refused(int64_t& counter, CellId cell) {
+  if (action_counts_.first_refused_step < 0) {
+    action_counts_.first_refused_step = step_;
+    action_counts_.first_refused_cell = cell;
+  }
+  ++counter;
+}
+
 bool Simulation::stage_actions() {
   Complex& k = org_.complex;
   const size_t S = genome_.states.size(), P = genome_.proteins.size(), T = genome_.tissues.size();
@@ -304,19 +312,25 @@ bool Simulation::stage_actions() {
     if (die_[c]) {
       if (k.cell_count() <= 1) continue;  // the last cell stays: an organism of none is no run
       topology_changed_ = true;
-      if (k.dim() == 3) kill_3d(c);  // --- 3D ---
-      else topo2d::kill(k, c);
+      const CellId who = k.id(c);
+      const bool killed = k.dim() == 3 ? kill_3d(c)  // --- 3D ---
+                                       : topo2d::kill(k, c);
+      if (killed) ++action_counts_.deaths;
+      else refused(action_counts_.refused_deaths, who);
       continue;
     }
     if (static_cast<int64_t>(k.cell_count()) + 1 > genome_.max_cells)
       return fail("actions", "division would exceed world.max_cells = " + std::to_string(genome_.max_cells), c);
     Eigen::Vector2d dir(divdir_[0][c], divdir_[1][c]);
     topology_changed_ = true;
+    const CellId mother = k.id(c);
     topo2d::Division d = k.dim() == 3 ? divide_3d(c)  // --- 3D ---
                          : dir.squaredNorm() > 0 && std::isfinite(dir.squaredNorm())
                              ? topo2d::divide(k, c, dir.normalized())
                              : topo2d::divide(k, c);
+    if (!d.ok) refused(action_counts_.refused_divisions, mother);
     if (d.ok) {
+      ++action_counts_.divisions;
       org_.inherit(d.aft, d.fore);
       for (CellIndex daughter : {d.aft, d.fore}) {
         org_.generation[daughter] += 1;

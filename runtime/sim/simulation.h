@@ -93,6 +93,16 @@ class Simulation {
   const DiffusionStats& diffusion_stats() const { return diffusion_stats_; }
   // Physics sub-steps summed over the steps (the stiffness bound decides how many).
   int64_t physics_substeps() const { return physics_substeps_; }
+  // Actions done and refused, summed over the steps. A division or death is refused when the
+  // topology operation could not keep every invariant of the complex (the cell stays as it
+  // was; if its genes still ask, it tries again next step).
+  struct ActionCounts {
+    int64_t divisions = 0, deaths = 0;
+    int64_t refused_divisions = 0, refused_deaths = 0;
+    int64_t first_refused_step = -1;  // the first refusal: step and cell id
+    uint64_t first_refused_cell = 0;
+  };
+  const ActionCounts& action_counts() const { return action_counts_; }
   // Last computed field values per cell slot ([field][slot]).
   const std::vector<std::vector<double>>& fields() const { return field_; }
 
@@ -114,6 +124,7 @@ class Simulation {
   bool stage_physics();
   bool stage_mesh();
   bool fail(const char* stage, const std::string& msg, int64_t cell_slot = -1);
+  void refused(int64_t& counter, CellId cell);  // counts a refused action, keeps the first
   // Rebuilds adj_ (the compact cells, triangles, edges, neighbour CSR) from the complex.
   void rebuild_adjacency();
   // Barycentric dual measure of every cell slot into out (no allocation once warm).
@@ -141,6 +152,7 @@ class Simulation {
   double time_ = 0;
   SimError error_;
   StageTimes times_;
+  ActionCounts action_counts_;
   DiffusionStats diffusion_stats_;
   int64_t physics_substeps_ = 0;
 

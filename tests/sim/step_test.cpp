@@ -318,3 +318,14 @@ TEST_CASE("protein_amount (stats.csv's totals) is the amount pure diffusion cons
     reached += done.organism().complex.position_data(c)[0] > -2.5 && done.organism().protein[0][c] > 1e-3;
   CHECK(reached > 5);
 }
+
+TEST_CASE("action counts add up to the change in cells", "[sim][step]") {
+  Simulation sim(test_genome(), test_organism(), 1);
+  const auto before = static_cast<int64_t>(std::as_const(sim).organism().complex.cell_count());
+  for (int s = 0; s < 60; ++s) REQUIRE(sim.step());
+  const Simulation::ActionCounts& a = sim.action_counts();
+  CHECK(a.divisions > 0);
+  CHECK(a.deaths > 0);
+  CHECK(static_cast<int64_t>(std::as_const(sim).organism().complex.cell_count()) - before == a.divisions - a.deaths);
+  CHECK((a.refused_divisions + a.refused_deaths > 0) == (a.first_refused_step >= 0));
+}

@@ -93,9 +93,7 @@ bool Simulation::stage_physics_3d() {
   if (rep.capped) return fail("physics", "the integrator needed more than its maximum number of sub-steps");
   if (genome_.collisions && n > 4) {
     collision::Mesh3 mesh{cx_, cy_, cz_, adj3_.tets};
-    // Up to 32 detect-and-push rounds: deep sliding contacts need ~16 (tests/surface), and a
-    // round only repeats while some cell is still inside a non-adjacent tetrahedron.
-    collision::resolve(collider3_, mesh, {cx_, cy_, cz_}, {cvx_, cvy_, cvz_}, cmass_, {}, {}, 32);
+    collision::resolve(collider3_, mesh, {cx_, cy_, cz_}, {cvx_, cvy_, cvz_}, cmass_);
   }
   for (std::size_t i = 0; i < n; ++i) {
     const CellIndex c = adj_.live[i];

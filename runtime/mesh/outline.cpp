@@ -5,7 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
-#include <unordered_map>
+#include <map>
 
 namespace sds::mesh {
 namespace {
@@ -148,13 +148,29 @@ bool normalize(Outline& o, const std::string& name, std::string* error) {
   for (std::size_t l = 0; l < o.loops.size(); ++l)
     for (std::size_t i = 0, n = o.loops[l].size(); i < n; ++i)
       edges.push_back({int(l), int(i), o.loops[l][i], o.loops[l][(i + 1) % n]});
-  double mean = o.perimeter() / double(edges.size());
   Eigen::Vector2d lo = o.bbox_min();
-  double h = std::max(mean, 1e-300);
-  // Long edges span many cells; cap the grid so a few long edges cannot blow it up.
   Eigen::Vector2d ext = o.bbox_max() - lo;
+  const double perimeter = o.perimeter();
+  if (!std::isfinite(ext.x()) || !std::isfinite(ext.y()) || !std::isfinite(perimeter)) {
+    *error = where(name, 0) + "the outline's coordinates are too large (its extent is not a finite number)";
+    return false;
+  }
+  double mean = perimeter / double(edges.size());
+  double h = std::max(mean, 1e-300);
+  // Long edges span many cells: h is raised until the edges' boxes cover at most ~16 cells per
+  // edge in all, Σ (dx/h + 2)(dy/h + 2) <= 16 n, so no outline can blow the grid up.
+  {
+    double area_sum = 0, side_sum = 0;
+    for (const Edge& e : edges) {
+      const Eigen::Vector2d d = (e.b - e.a).cwiseAbs();
+      area_sum += d.x() * d.y();
+      side_sum += d.x() + d.y();
+    }
+    const double n = double(edges.size());
+    h = std::max(h, (2 * side_sum + std::sqrt(4 * side_sum * side_sum + 48 * n * area_sum)) / (24 * n));
+  }
   h = std::max(h, std::max(ext.x(), ext.y()) / 4096.0);
-  std::unordered_map<std::uint64_t, std::vector<int>> grid;
+  std::map<std::uint64_t, std::vector<int>> grid;  // ordered: the crossing reported is the same on every run
   auto key = [](std::int64_t i, std::int64_t j) { return (std::uint64_t(i) << 32) ^ std::uint64_t(std::uint32_t(j)); };
   for (int e = 0; e < int(edges.size()); ++e) {
     Eigen::Vector2d mn = edges[e].a.cwiseMin(edges[e].b), mx = edges[e].a.cwiseMax(edges[e].b);

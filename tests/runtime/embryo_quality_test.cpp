@@ -183,10 +183,34 @@ TEST_CASE("outline: bad input gives file:line errors", "[runtime][embryo][outlin
   fails("0 0\n2 2\n2 0\n0 2\n", "the outline intersects itself");  // a bow-tie of zero net area
   fails("v 0 0\nv 1 0\nl 1 5\n", "bad.txt:3: vertex index 5 is out of range");
   fails("0 0\nv 1 0\n", "bad.txt:2: an OBJ line");
+  fails("-1e308 -1e308\n1e308 -1e308\n1e308 1e308\n", "the outline's coordinates are too large");
   mesh::Outline o;
   std::string err;
   CHECK(!mesh::read_outline("/nonexistent/outline.txt", o, &err));
   CHECK(err.find("/nonexistent/outline.txt: cannot open") != std::string::npos);
+}
+
+TEST_CASE("outline: one long diagonal edge among many short ones keeps the crossing grid small", "[runtime][embryo][outline]") {
+  // A closed zigzag of 20,000 short steps along the x axis, closed by one edge back across the
+  // whole extent at 45 degrees: the long edge's box covered 4096^2 grid cells (over a GB of
+  // buckets) before the grid size followed the edges' boxes. It is simple, so it must parse;
+  // the crossing found when a vertex is moved onto the long edge must be reported the same way
+  // every time.
+  std::string text;
+  const int steps = 20000;
+  for (int i = 0; i <= steps; ++i) text += std::to_string(i) + " " + std::to_string(i % 2 ? 0.5 : 0.0) + "\n";
+  text += std::to_string(steps / 2) + " " + std::to_string(steps / 2) + "\n";
+  mesh::Outline o;
+  std::string err;
+  CHECK(mesh::parse_outline(text, "zigzag.txt", o, &err));
+  INFO("error: " << err);
+  std::string crossing = text + std::to_string(steps / 4) + " -5\n";  // the closing edges now cross the zigzag
+  mesh::Outline bad;
+  std::string first, second;
+  CHECK(!mesh::parse_outline(crossing, "zigzag.txt", bad, &first));
+  CHECK(!mesh::parse_outline(crossing, "zigzag.txt", bad, &second));
+  CHECK(first.find("intersects itself") != std::string::npos);
+  CHECK(first == second);
 }
 
 TEST_CASE("embryo: 10^6-cell disk", "[.][bench][embryo]") {

@@ -283,6 +283,11 @@ RunOutcome run_genome(const model::Model& m, const std::string& genome_path, con
                  static_cast<long long>(a.divisions + a.refused_divisions), static_cast<long long>(a.refused_deaths),
                  static_cast<long long>(a.deaths + a.refused_deaths), static_cast<long long>(a.first_refused_step),
                  static_cast<unsigned long long>(a.first_refused_cell));
+  if (const Simulation::DiffusionStats& d = sim.diffusion_stats(); d.unconverged > 0)
+    std::fprintf(stderr,
+                 "%s: note: %lld of %lld diffusion solves stopped before converging (worst relative residual %.3g); "
+                 "protein amounts stay balanced, but values are less accurate than a full solve\n",
+                 name.c_str(), static_cast<long long>(d.unconverged), static_cast<long long>(d.solves), d.worst_residual);
   out.steps = steps;
   out.state_hash = sim.state_hash();
   out.cells = static_cast<int64_t>(sim.organism().complex.cell_count());

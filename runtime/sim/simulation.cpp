@@ -254,6 +254,8 @@ bool Simulation::stage_proteins() {
     diffusion_stats_.bytes += report.bytes;
     diffusion_stats_.iterations += report.iterations;
     ++diffusion_stats_.solves;
+    diffusion_stats_.worst_residual = std::max(diffusion_stats_.worst_residual, report.residual);
+    if (!(report.residual <= DiffusionStats::kUnconverged)) ++diffusion_stats_.unconverged;
     for (size_t i = 0; i < n; ++i) {
       if (!std::isfinite(cvalue_[i]))
         return fail("proteins", "protein '" + spec.name + "' became non-finite in diffusion", adj_.live[i]);

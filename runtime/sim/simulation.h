@@ -89,8 +89,16 @@ class Simulation {
     double update_seconds = 0;  // rebuilding the operator's weights and measures
     double bytes = 0;    // the solves' memory traffic (diffusion::StepReport::bytes)
     int64_t solves = 0, iterations = 0;
+    // Solves that stopped (iteration cap, lost definiteness) above kUnconverged relative
+    // residual: their values are less accurate than the spec's step (the amount is still
+    // balanced exactly by the solver's constant-mode fix).
+    static constexpr double kUnconverged = 1e-6;
+    int64_t unconverged = 0;
+    double worst_residual = 0;
   };
   const DiffusionStats& diffusion_stats() const { return diffusion_stats_; }
+  // The protein solver, for its settings (tolerance, iteration cap).
+  diffusion::Diffuser& diffuser() { return diffuser_; }
   // Physics sub-steps summed over the steps (the stiffness bound decides how many).
   int64_t physics_substeps() const { return physics_substeps_; }
   // Actions done and refused, summed over the steps. A division or death is refused when the

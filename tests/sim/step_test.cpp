@@ -329,3 +329,20 @@ TEST_CASE("action counts add up to the change in cells", "[sim][step]") {
   CHECK(static_cast<int64_t>(std::as_const(sim).organism().complex.cell_count()) - before == a.divisions - a.deaths);
   CHECK((a.refused_divisions + a.refused_deaths > 0) == (a.first_refused_step >= 0));
 }
+
+TEST_CASE("diffusion solves that stop early are counted, not hidden", "[sim][step][diffusion]") {
+  GenomeSpec g = test_genome();
+  g.kernel = diffusion_only_kernel;
+  g.proteins = {{"A", 50.0, 0.0}};  // stiff: a full solve needs many iterations
+  g.spring = g.volume = 0;
+  Simulation full(g, test_organism(), 1);
+  for (int s = 0; s < 3; ++s) REQUIRE(full.step());
+  CHECK(full.diffusion_stats().unconverged == 0);
+  CHECK(full.diffusion_stats().worst_residual <= Simulation::DiffusionStats::kUnconverged);
+  CHECK(full.diffusion_stats().iterations > 3 * 2);
+  Simulation capped(g, test_organism(), 1);
+  capped.diffuser().max_iterations = 1;
+  for (int s = 0; s < 3; ++s) REQUIRE(capped.step());
+  CHECK(capped.diffusion_stats().unconverged == 3);
+  CHECK(capped.diffusion_stats().worst_residual > Simulation::DiffusionStats::kUnconverged);
+}

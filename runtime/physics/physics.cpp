@@ -40,14 +40,11 @@ template <int Dim>
 struct Measure {
   double value;
   std::array<Vec<Dim>, Dim + 1> gradient;
-  double longest_edge;
 };
 
-// 2D: longest_edge is not computed (only the 3D stiffness bound uses it).
 Measure<2> measure(const std::array<Vec<2>, 3>& p) {
   Measure<2> m;
   m.value = 0.5 * ((p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]));
-  m.longest_edge = 0;
   for (int k = 0; k < 3; ++k) {  // ∂A/∂p_k = ½ perp(p_{k+1} − p_{k+2}) for a ccw triangle
     const Vec<2>& b = p[(k + 1) % 3];
     const Vec<2>& c = p[(k + 2) % 3];
@@ -67,9 +64,6 @@ Measure<3> measure(const std::array<Vec<3>, 4>& p) {
     m.gradient[3][k] = bc[k] / 6;
     m.gradient[0][k] = -(cd[k] + db[k] + bc[k]) / 6;
   }
-  m.longest_edge = 0;
-  for (int i = 0; i < 4; ++i)
-    for (int j = i + 1; j < 4; ++j) m.longest_edge = std::max(m.longest_edge, norm<3>(sub<3>(p[i], p[j])));
   return m;
 }
 
@@ -96,25 +90,52 @@ void rest_measures(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectiv
   for (std::size_t s = 0; s < rest.size(); ++s) rest[s] = rest_measure<Dim>(bodies, connectivity.simplices[s]);
 }
 
-// Adds −∇E to force; with `row` (sized to the cells, zeroed) also accumulates the Gershgorin
-// row sums of M⁻¹H's bound on the same geometry (one pass for both). An edge's Hessian block
-// is 2kd along the edge and 2kd (1 − L0/|e|) across it; ‖B‖_∞ <= √Dim ‖B‖_2. A simplex's
-// Hessian is 2kv g gᵀ + 2kv (vol − vol*) ∇²vol; the entries of ∇²vol are ½ (2D) or at most
-// the longest edge / 6 (3D), a handful per row.
+// Per-element bound on the stiffest mode. H = Σ_e P_eᵀ H_e P_e over the elements (edges and
+// simplices), so xᵀHx <= Σ_e λ_max(H_e) |x_e|² = Σ_i |x_i|² R_i with R_i = Σ_{e ∋ i} λ_max(H_e),
+// and λ_max(M⁻¹H) <= max_i R_i / m_i (bound_of_rows). Each element's λ_max is bounded in closed
+// form, much tighter than Gershgorin's absolute row sums of H:
+// - an edge's Hessian is [[K, −K], [−K, K]] with K = 2kd (u uᵀ + (1 − L0/|e|)(I − u uᵀ)), whose
+//   eigenvalues are 2kd and 2kd (1 − L0/|e|) <= 2kd: λ_max(H_e) = 2 λ_max(K) = 4kd exactly;
+// - a simplex's Hessian is 2kv (g gᵀ + (vol − vol*) ∇²vol): λ_max <= 2kv (|g|² + |vol − vol*| ‖∇²vol‖₂),
+//   ‖∇²area‖₂ = √3/2 exactly (a constant matrix), and ∇²volume has off-diagonal 3×3 blocks
+//   ±[e_cd]ₓ / 6 (e_cd the edge opposite the pair ab), so by block Gershgorin ‖∇²volume‖₂ <= the
+//   largest perimeter of a face / 6.
+constexpr double kEdgeCurvature = 4;  // λ_max(H_e) / kd
+
+template <int Dim>
+double simplex_curvature(const Measure<Dim>& m, const std::array<Vec<Dim>, Dim + 1>& p, double excess) {
+  double g2 = 0;
+  for (int v = 0; v <= Dim; ++v)
+    for (int k = 0; k < Dim; ++k) g2 += m.gradient[v][k] * m.gradient[v][k];
+  double hessian_norm;
+  if constexpr (Dim == 2) {
+    hessian_norm = std::sqrt(3.0) / 2;
+  } else {
+    double l[4][4];
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) l[i][j] = norm<3>(sub<3>(p[i], p[j]));
+    hessian_norm = 0;
+    for (int a = 0; a < 4; ++a) {  // face opposite a: the other three corners
+      const int b = (a + 1) % 4, c = (a + 2) % 4, d = (a + 3) % 4;
+      hessian_norm = std::max(hessian_norm, (l[b][c] + l[c][d] + l[b][d]) / 6);
+    }
+  }
+  return 2 * (g2 + std::abs(excess) * hessian_norm);  // times kv
+}
+
+// Adds −∇E to force; with `row` (sized to the cells, zeroed) also accumulates the per-element
+// row sums R_i above on the same geometry (one pass for both).
 template <int Dim>
 void elastic_forces(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params,
                     std::span<const double> rest, std::array<std::vector<double>, Dim>& force,
                     std::vector<double>* row = nullptr) {
-  const double root_dim = std::sqrt(static_cast<double>(Dim));
   for (const auto& e : connectivity.edges) {
     const Vec<Dim> d = sub<Dim>(load<Dim>(bodies.position, e[1]), load<Dim>(bodies.position, e[0]));
     const double length = norm<Dim>(d);
     const double rest_length = bodies.radius[e[0]] + bodies.radius[e[1]];
     if (row) {
-      const double across = length > 0 ? std::abs(1 - rest_length / length) : 1e6;
-      const double k = 2 * 2 * params.kd * std::max(1.0, across) * root_dim;  // diagonal + off-diagonal block
-      (*row)[e[0]] += k;
-      (*row)[e[1]] += k;
+      (*row)[e[0]] += kEdgeCurvature * params.kd;
+      (*row)[e[1]] += kEdgeCurvature * params.kd;
     }
     if (!(length > 0)) continue;  // coincident cells: no direction to push along
     const double stretch = length - rest_length;
@@ -126,25 +147,19 @@ void elastic_forces(const Bodies<Dim>& bodies, const Connectivity<Dim>& connecti
   }
   for (std::size_t s = 0; s < connectivity.simplices.size(); ++s) {
     const auto& simplex = connectivity.simplices[s];
-    const Measure<Dim> m = measure(corners<Dim>(bodies, simplex));
+    const auto p = corners<Dim>(bodies, simplex);
+    const Measure<Dim> m = measure(p);
     const double scale = -2 * params.kv * (m.value - rest[s]);
     for (int v = 0; v <= Dim; ++v)
       for (int k = 0; k < Dim; ++k) force[k][simplex[v]] += scale * m.gradient[v][k];
     if (row) {
-      double g_sum = 0;
-      for (int v = 0; v <= Dim; ++v)
-        for (int k = 0; k < Dim; ++k) g_sum += std::abs(m.gradient[v][k]);
-      const double curvature = Dim == 2 ? 1.0 : m.longest_edge;
-      for (int v = 0; v <= Dim; ++v) {
-        double g_max = 0;
-        for (int k = 0; k < Dim; ++k) g_max = std::max(g_max, std::abs(m.gradient[v][k]));
-        (*row)[simplex[v]] += 2 * params.kv * (g_max * g_sum + std::abs(m.value - rest[s]) * curvature);
-      }
+      const double curvature = params.kv * simplex_curvature<Dim>(m, p, m.value - rest[s]);
+      for (int v = 0; v <= Dim; ++v) (*row)[simplex[v]] += curvature;
     }
   }
 }
 
-// Gershgorin on M⁻¹H: λ_max <= max_i (1/m_i) Σ_j ‖H_ij‖_∞, from the row sums.
+// λ_max(M⁻¹H) <= max_i R_i / m_i, from the per-element row sums.
 template <int Dim>
 double bound_of_rows(const Bodies<Dim>& bodies, const std::vector<double>& row) {
   double bound = 0;
@@ -239,7 +254,6 @@ void Physics<Dim>::gathered_forces(const Bodies<Dim>& bodies, const Connectivity
   constexpr int C = Dim + 1;
   const std::size_t n = bodies.mass.size(), edges = connectivity.edges.size();
   const std::size_t simplices = connectivity.simplices.size();
-  const double root_dim = std::sqrt(static_cast<double>(Dim));
   edge_force_.resize(edges * Dim);
   edge_ok_.resize(edges);
   corner_force_.resize(simplices * C * Dim);
@@ -256,10 +270,7 @@ void Physics<Dim>::gathered_forces(const Bodies<Dim>& bodies, const Connectivity
       const Vec<Dim> d = sub<Dim>(load<Dim>(bodies.position, e[1]), load<Dim>(bodies.position, e[0]));
       const double length = norm<Dim>(d);
       const double rest_length = bodies.radius[e[0]] + bodies.radius[e[1]];
-      if (row) {
-        const double across = length > 0 ? std::abs(1 - rest_length / length) : 1e6;
-        edge_row_[i] = 2 * 2 * params.kd * std::max(1.0, across) * root_dim;
-      }
+      if (row) edge_row_[i] = kEdgeCurvature * params.kd;
       edge_ok_[i] = length > 0;
       const double scale = length > 0 ? 2 * params.kd * (length - rest_length) / length : 0.0;
       for (int k = 0; k < Dim; ++k) edge_force_[i * Dim + k] = scale * d[k];
@@ -269,20 +280,14 @@ void Physics<Dim>::gathered_forces(const Bodies<Dim>& bodies, const Connectivity
     const ChunkRange r = chunk_range(chunk, simplices);
     for (std::size_t s = r.begin; s < r.end; ++s) {
       const auto& simplex = connectivity.simplices[s];
-      const Measure<Dim> m = measure(corners<Dim>(bodies, simplex));
+      const auto p = corners<Dim>(bodies, simplex);
+      const Measure<Dim> m = measure(p);
       const double scale = -2 * params.kv * (m.value - rest_[s]);
       for (int v = 0; v < C; ++v)
         for (int k = 0; k < Dim; ++k) corner_force_[(s * C + v) * Dim + k] = scale * m.gradient[v][k];
       if (row) {
-        double g_sum = 0;
-        for (int v = 0; v < C; ++v)
-          for (int k = 0; k < Dim; ++k) g_sum += std::abs(m.gradient[v][k]);
-        const double curvature = Dim == 2 ? 1.0 : m.longest_edge;
-        for (int v = 0; v < C; ++v) {
-          double g_max = 0;
-          for (int k = 0; k < Dim; ++k) g_max = std::max(g_max, std::abs(m.gradient[v][k]));
-          corner_row_[s * C + v] = 2 * params.kv * (g_max * g_sum + std::abs(m.value - rest_[s]) * curvature);
-        }
+        const double curvature = params.kv * simplex_curvature<Dim>(m, p, m.value - rest_[s]);
+        for (int v = 0; v < C; ++v) corner_row_[s * C + v] = curvature;
       }
     }
   });

@@ -39,7 +39,7 @@ struct Params {
   double kd = 1;       // edge stiffness in kd (|e| − (r_a + r_b))²
   double kv = 1;       // simplex stiffness in kv (vol − vol*)²
   double damping = 1;  // velocity damping rate (1/time), applied implicitly: v /= 1 + h·damping
-  double safety = 0.5;         // h <= safety / sqrt(λ_max(M⁻¹H)), λ_max bounded by Gershgorin
+  double safety = 0.5;         // h <= safety / sqrt(λ_max(M⁻¹H)), λ_max bounded per element
                                // (velocity Verlet is stable below 2 / sqrt(λ_max))
   int max_substeps = 1 << 22;  // hard cap; reported when hit
 };
@@ -80,7 +80,8 @@ class Physics {
   // Adds −∇E to force (Dim arrays, one value per cell).
   static void add_elastic_forces(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
                                  const Params& params, std::array<std::vector<double>, Dim>& force);
-  // Upper bound on the largest eigenvalue of M^{-1/2} H M^{-1/2} (H the Hessian of E).
+  // Upper bound on the largest eigenvalue of M^{-1/2} H M^{-1/2} (H the Hessian of E): the
+  // largest per-cell sum of the incident elements' Hessian eigenvalue bounds, over the mass.
   static double stiffness_bound(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
                                 const Params& params);
 
@@ -97,7 +98,7 @@ class Physics {
 
   std::array<std::vector<double>, Dim> force_;
   std::vector<double> rest_;  // preferred measure of every simplex (radii are fixed in a step)
-  std::vector<double> row_;   // per-cell Gershgorin row sums
+  std::vector<double> row_;   // per-cell sums of the elements' largest Hessian eigenvalues
   // Scratch of the parallel pass: per edge (Dim force components, row term, length > 0),
   // per simplex corner (Dim force components, row term).
   std::vector<double> edge_force_, edge_row_, corner_force_, corner_row_;

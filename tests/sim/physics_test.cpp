@@ -6,6 +6,8 @@
 #include "meshes.h"
 #include "physics/physics.h"
 
+#include <Eigen/Dense>
+
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -231,4 +233,143 @@ TEST_CASE("3D: a perturbed tetrahedron relaxes to its rest lengths and volume", 
   for (const auto& e : edges)
     CHECK(std::hypot(x[e[1]] - x[e[0]], y[e[1]] - y[e[0]], z[e[1]] - z[e[0]]) == Approx(2).epsilon(1e-6));
   CHECK(Physics<3>::energy(bodies, conn, params).total() < 1e-10);
+}
+
+namespace {
+
+// Exact λ_max(M⁻¹H) of a small mesh: H from central differences of the analytic forces
+// (forces are exactly −∇E, tested above), symmetrised, M^{-1/2} H M^{-1/2} solved densely.
+template <int Dim>
+double exact_stiffest(const physics::Bodies<Dim>& bodies, const physics::Connectivity<Dim>& conn,
+                      const Params& params) {
+  const std::size_t n = bodies.mass.size(), size = n * Dim;
+  Eigen::MatrixXd h(size, size);
+  const double eps = 1e-6;
+  for (std::size_t i = 0; i < n; ++i)
+    for (int d = 0; d < Dim; ++d) {
+      std::array<std::array<std::vector<double>, Dim>, 2> f;
+      for (int side = 0; side < 2; ++side) {
+        for (auto& c : f[side]) c.assign(n, 0.0);
+        const double x0 = bodies.position[d][i];
+        bodies.position[d][i] = x0 + (side == 0 ? eps : -eps);
+        Physics<Dim>::add_elastic_forces(bodies, conn, params, f[side]);
+        bodies.position[d][i] = x0;
+      }
+      for (std::size_t j = 0; j < n; ++j)
+        for (int e = 0; e < Dim; ++e)
+          h(j * Dim + e, i * Dim + d) = -(f[0][e][j] - f[1][e][j]) / (2 * eps) /
+                                        std::sqrt(bodies.mass[i] * bodies.mass[j]);
+    }
+  const Eigen::MatrixXd symmetric = 0.5 * (h + h.transpose());
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(symmetric, Eigen::EigenvaluesOnly);
+  return solver.eigenvalues().maxCoeff();
+}
+
+std::vector<std::array<std::int32_t, 2>> edges_of_tets(const std::vector<std::array<std::int32_t, 4>>& tets) {
+  std::vector<std::array<std::int32_t, 2>> edges;
+  for (const auto& t : tets)
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b) edges.push_back({std::min(t[a], t[b]), std::max(t[a], t[b])});
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  return edges;
+}
+
+}  // namespace
+
+TEST_CASE("The stiffness bound is above the exact stiffest mode and within a small factor of it", "[sim][physics]") {
+  // Perturbed, stretched and compressed meshes with uneven masses and radii, 2D and 3D: the
+  // sub-step must stay below Verlet's limit 2/sqrt(λ_max) (the bound is a true upper bound) and
+  // not be needlessly short (the bound is within a factor of λ_max).
+  double worst_2d = 0, worst_3d = 0;
+  for (unsigned seed = 1; seed <= 6; ++seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(0, 1);
+    {
+      Organism2 o(test::lattice(5, 4, 2.0), 1.0);
+      o.perturb(0.6, seed);
+      const double scale = 0.7 + 0.6 * u(rng);  // < 1 compressed, > 1 stretched
+      for (auto& x : o.mesh.x) x *= scale;
+      for (auto& y : o.mesh.y) y *= scale;
+      for (std::size_t i = 0; i < o.mass.size(); ++i) o.mass[i] = 0.5 + 1.5 * u(rng), o.radius[i] = 0.8 + 0.4 * u(rng);
+      Params params{.kd = 0.2 + 3 * u(rng), .kv = 0.2 + 3 * u(rng), .damping = 1};
+      const double exact = exact_stiffest<2>(o.bodies(), o.connectivity(), params);
+      const double bound = Physics<2>::stiffness_bound(o.bodies(), o.connectivity(), params);
+      INFO("2D seed " << seed << ": bound " << bound << ", exact " << exact);
+      REQUIRE(exact > 0);
+      CHECK(bound >= exact * (1 - 1e-6));
+      CHECK(bound <= 4.5 * exact);  // Gershgorin's row sums were up to ~5x on these
+      worst_2d = std::max(worst_2d, bound / exact);
+      Physics<2> physics;  // the chosen sub-step: below the stability limit, not far below it
+      const physics::StepReport report = physics.step(o.bodies(), o.connectivity(), params, 10.0);
+      CHECK(report.substep * std::sqrt(exact) <= params.safety * (1 + 1e-6));
+      CHECK(report.substep * std::sqrt(exact) >= params.safety / std::sqrt(4.5) / 1.01);
+    }
+    {
+      test::Mesh3 m = test::cube_grid(3, 3, 3, 2.0, 0.25, seed);
+      const std::size_t n = m.x.size();
+      const double scale = 0.8 + 0.4 * u(rng);
+      for (std::size_t i = 0; i < n; ++i) m.x[i] *= scale, m.y[i] *= scale, m.z[i] *= scale;
+      std::vector<double> vx(n), vy(n), vz(n), mass(n), radius(n);
+      for (std::size_t i = 0; i < n; ++i) mass[i] = 0.5 + 1.5 * u(rng), radius[i] = 0.9 + 0.2 * u(rng);
+      const auto edges = edges_of_tets(m.tetrahedra);
+      physics::Bodies<3> bodies{{m.x, m.y, m.z}, {vx, vy, vz}, mass, radius, {}};
+      physics::Connectivity<3> conn{edges, m.tetrahedra};
+      Params params{.kd = 0.2 + 3 * u(rng), .kv = 0.2 + 3 * u(rng), .damping = 1};
+      const double exact = exact_stiffest<3>(bodies, conn, params);
+      const double bound = Physics<3>::stiffness_bound(bodies, conn, params);
+      INFO("3D seed " << seed << ": bound " << bound << ", exact " << exact);
+      REQUIRE(exact > 0);
+      CHECK(bound >= exact * (1 - 1e-6));
+      CHECK(bound <= 6.5 * exact);
+      worst_3d = std::max(worst_3d, bound / exact);
+    }
+  }
+  std::printf("[physics] stiffness bound / exact λ_max: worst %.3g (2D), %.3g (3D)\n", worst_2d, worst_3d);
+}
+
+TEST_CASE("Random perturbed meshes integrate without blow-up", "[sim][physics]") {
+  // Heavily perturbed 2D and 3D meshes (some simplices nearly flat), random stiffnesses, masses,
+  // radii and step lengths: after the steps every value is finite and the energy has not grown.
+  for (unsigned seed = 1; seed <= 12; ++seed) {
+    std::mt19937 rng(100 + seed);
+    std::uniform_real_distribution<double> u(0, 1);
+    const double dt = std::pow(10.0, -2 + 3 * u(rng));
+    Params params{.kd = std::pow(10.0, -1 + 3 * u(rng)), .kv = std::pow(10.0, -1 + 3 * u(rng)),
+                  .damping = 0.1 + 3 * u(rng)};
+    {
+      Organism2 o(test::lattice(7, 6, 2.0), 1.0);
+      o.perturb(0.8, seed);
+      for (std::size_t i = 0; i < o.mass.size(); ++i) o.mass[i] = 0.3 + 2 * u(rng), o.radius[i] = 0.7 + 0.6 * u(rng);
+      const double initial = Physics<2>::energy(o.bodies(), o.connectivity(), params).total();
+      Physics<2> physics;
+      physics::StepReport report;
+      for (int step = 0; step < 20; ++step) report = physics.step(o.bodies(), o.connectivity(), params, dt);
+      const double energy = Physics<2>::energy(o.bodies(), o.connectivity(), params).total();
+      INFO("2D seed " << seed << " dt " << dt << " kd " << params.kd << " kv " << params.kv << ": energy "
+                      << initial << " -> " << energy << ", " << report.substeps << " sub-steps");
+      CHECK_FALSE(report.capped);
+      CHECK(std::isfinite(energy));
+      CHECK(energy <= initial * (1 + 1e-9));
+    }
+    {
+      test::Mesh3 m = test::cube_grid(4, 3, 3, 2.0, 0.35, seed);
+      const std::size_t n = m.x.size();
+      std::vector<double> vx(n), vy(n), vz(n), mass(n), radius(n);
+      for (std::size_t i = 0; i < n; ++i) mass[i] = 0.3 + 2 * u(rng), radius[i] = 0.8 + 0.4 * u(rng);
+      const auto edges = edges_of_tets(m.tetrahedra);
+      physics::Bodies<3> bodies{{m.x, m.y, m.z}, {vx, vy, vz}, mass, radius, {}};
+      physics::Connectivity<3> conn{edges, m.tetrahedra};
+      const double initial = Physics<3>::energy(bodies, conn, params).total();
+      Physics<3> physics;
+      physics::StepReport report;
+      for (int step = 0; step < 20; ++step) report = physics.step(bodies, conn, params, dt);
+      const double energy = Physics<3>::energy(bodies, conn, params).total();
+      INFO("3D seed " << seed << " dt " << dt << ": energy " << initial << " -> " << energy << ", "
+                      << report.substeps << " sub-steps");
+      CHECK_FALSE(report.capped);
+      CHECK(std::isfinite(energy));
+      CHECK(energy <= initial * (1 + 1e-9));
+    }
+  }
 }

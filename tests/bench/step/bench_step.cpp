@@ -106,8 +106,13 @@ int main(int argc, char** argv) {
       m.shape.kind = model::ShapeKind::Disk;
       m.shape.cells = n;
       m.shape.a = 0.5 * std::sqrt(static_cast<double>(n));  // spacing about 1
+      m.world.max_cells = std::max<int64_t>(m.world.max_cells, 100 * n);  // the genome's cap is for its own embryo
       double rss0 = rss_bytes();
       auto org = make_embryo(m, p.params, &err);
+      if (!org) {
+        std::fprintf(stderr, "%s at %lld cells: cannot build the embryo: %s\n", c.name, static_cast<long long>(n), err.c_str());
+        return 1;
+      }
       GenomeSpec spec;
       fill_genome_spec(m, p.params, spec);
       SdsKernelFn fn = ck->fn;

@@ -80,6 +80,7 @@ int main(int argc, char** argv) {
       m.shape.kind = model::ShapeKind::Sphere;
       m.shape.cells = n;
       m.shape.a = std::cbrt(3.0 * static_cast<double>(n) / (4.0 * M_PI));  // spacing about 1
+      m.world.max_cells = std::max<int64_t>(m.world.max_cells, 100 * n);  // the genome's cap is for its own embryo
       const auto te = Clock::now();
       auto org = make_embryo(m, p.params, &err);
       if (!org) {

@@ -64,7 +64,12 @@ std::vector<std::string> stdlib_dirs() {
     if (fs::is_directory(installed, ec)) dirs.push_back(installed.string());
   }
 #ifdef SDS_SOURCE_STDLIB_DIR
-  if (fs::is_directory(SDS_SOURCE_STDLIB_DIR, ec)) dirs.push_back(SDS_SOURCE_STDLIB_DIR);
+  // The source tree's stdlib serves the binary in the build tree; an installed copy of the
+  // same binary must never read a developer's sources behind its own missing stdlib.
+  std::error_code same_ec;
+  if (!exe.empty() && fs::equivalent(exe.parent_path(), SDS_BUILD_BIN_DIR, same_ec) &&
+      fs::is_directory(SDS_SOURCE_STDLIB_DIR, same_ec))
+    dirs.push_back(SDS_SOURCE_STDLIB_DIR);
 #endif
   return dirs;
 }

@@ -37,4 +37,13 @@ string(FIND "${out}" "(${installed})" at)
 if(NOT rc EQUAL 0 OR at EQUAL -1)
   message(FATAL_ERROR "installed sdsc doc std.segments did not read ${installed} (${rc}):\n${out}${err}")
 endif()
+# Without its installed stdlib the installed sdsc finds no std.* at all (it must not fall
+# back to the source tree it was built from).
+file(RENAME ${PREFIX}/share/sds/stdlib ${PREFIX}/share/sds/stdlib.away)
+execute_process(COMMAND ${sdsc} check three_bands.genome WORKING_DIRECTORY ${WORK}
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+file(RENAME ${PREFIX}/share/sds/stdlib.away ${PREFIX}/share/sds/stdlib)
+if(NOT rc EQUAL 1)
+  message(FATAL_ERROR "installed sdsc without its stdlib still checked std.* imports (${rc}):\n${out}${err}")
+endif()
 message(STATUS "installed sdsc checks, runs and documents std.* from ${PREFIX}")

@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "../step_common.h"
 #include "driver/driver.h"
 #include "embryo.h"
 #include "jit/jit.h"
@@ -23,11 +24,12 @@
 #include "topology/topology2d.h"
 
 using namespace sds;
-using Clock = std::chrono::steady_clock;
+using bench::Clock;
+using bench::Prepared;
+using bench::seconds_since;
 
 namespace {
 
-double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 double rss_bytes() {
   std::ifstream f("/proc/self/statm");
@@ -48,24 +50,6 @@ double triad_gbps() {
   volatile double sink = a[n / 2];
   (void)sink;
   return 24.0 * static_cast<double>(n) / best / 1e9;
-}
-
-struct Prepared {
-  model::Model model;
-  ir::Kernel kernel;
-  std::vector<double> params;
-};
-
-Prepared prepare(const std::string& path) {
-  DriverOptions options;
-  options.paths.stdlib_dirs = {std::string(SDS_SOURCE_DIR) + "/stdlib"};  // examples import std.*
-  Driver d(options);
-  auto m = d.check(path);
-  if (!m) {
-    std::fprintf(stderr, "%s", d.diagnostics().render_text().c_str());
-    std::exit(1);
-  }
-  return {*m, lower(*m, "bench"), model::default_params(*m)};
 }
 
 }  // namespace
@@ -99,7 +83,7 @@ int main(int argc, char** argv) {
   int failures = 0;  // segmentation: cells, ns per cell-step
   bool first = true;
   for (const Case& c : cases) {
-    Prepared p = prepare(c.path);
+    Prepared p = bench::prepare(c.path, "bench");
     auto ck = jit->compile(p.kernel, &err);
     for (int64_t n = min_cells; n <= max_cells; n *= 10) {
       model::Model m = p.model;

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "../step_common.h"
 #include "driver/driver.h"
 #include "embryo.h"
 #include "jit/jit.h"
@@ -17,31 +18,9 @@
 #include "sim/simulation.h"
 
 using namespace sds;
-using Clock = std::chrono::steady_clock;
-
-namespace {
-
-double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-struct Prepared {
-  model::Model model;
-  ir::Kernel kernel;
-  std::vector<double> params;
-};
-
-Prepared prepare(const std::string& path) {
-  DriverOptions options;
-  options.paths.stdlib_dirs = {std::string(SDS_SOURCE_DIR) + "/stdlib"};
-  Driver d(options);
-  auto m = d.check(path);
-  if (!m) {
-    std::fprintf(stderr, "%s", d.diagnostics().render_text().c_str());
-    std::exit(1);
-  }
-  return {*m, lower(*m, "bench3d"), model::default_params(*m)};
-}
-
-}  // namespace
+using bench::Clock;
+using bench::Prepared;
+using bench::seconds_since;
 
 int main(int argc, char** argv) {
   const double budget = argc > 1 ? std::atof(argv[1]) : 3.0;
@@ -69,7 +48,7 @@ int main(int argc, char** argv) {
   bool first = true;
   int failures = 0;
   for (const Case& c : cases) {
-    const Prepared p = prepare(c.path);
+    const Prepared p = bench::prepare(c.path, "bench3d");
     auto ck = jit->compile(p.kernel, &err);
     if (!ck) {
       std::fprintf(stderr, "JIT: %s\n", err.c_str());

@@ -100,6 +100,9 @@ file(GLOB SDS_RUNTIME_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}
 add_executable(sds_runtime_tests ${SDS_RUNTIME_TEST_SOURCES})
 target_link_libraries(sds_runtime_tests PRIVATE sds_topology sds_mesh Catch2::Catch2)
 catch_discover_tests(sds_runtime_tests PROPERTIES LABELS runtime)
+# 2D division throughput benchmark (not a test): build/tests/sds_bench_divide2d [repeats].
+add_executable(sds_bench_divide2d ${CMAKE_CURRENT_SOURCE_DIR}/runtime/bench/bench_divide2d.cpp)
+target_link_libraries(sds_bench_divide2d PRIVATE sds_topology sds_mesh)
 
 # --- simulation tests: diffusion and physics on small structured meshes ---
 file(GLOB SDS_SIM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)

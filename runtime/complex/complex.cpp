@@ -144,50 +144,59 @@ bool Complex::link_2d(CellIndex c, std::vector<CellIndex>& ring, bool& closed) c
   ring.clear();
   closed = false;
   // Each incident triangle, rotated so c comes first, contributes the directed link edge x -> y.
-  std::vector<std::pair<CellIndex, CellIndex>> edges;
-  for (SimplexIndex s : incidence_[c]) {
-    const Simplex& t = simplex_[s];
+  // Small links (every sane one) live on the stack: this runs once per division and per query.
+  const std::size_t n = incidence_[c].size();
+  constexpr std::size_t kSmall = 32;
+  std::array<std::pair<CellIndex, CellIndex>, kSmall> small;
+  std::vector<std::pair<CellIndex, CellIndex>> big;
+  std::pair<CellIndex, CellIndex>* edges = small.data();
+  if (n > kSmall) {
+    big.resize(n);
+    edges = big.data();
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const Simplex& t = simplex_[incidence_[c][i]];
     int k = t[0] == c ? 0 : t[1] == c ? 1 : t[2] == c ? 2 : -1;
     if (k < 0) return false;
-    edges.emplace_back(t[(k + 1) % 3], t[(k + 2) % 3]);
+    edges[i] = {t[(k + 1) % 3], t[(k + 2) % 3]};
   }
-  if (edges.empty()) return false;
+  if (n == 0) return false;
   auto successor = [&](CellIndex x, int& count) {
     CellIndex y = kNone;
     count = 0;
-    for (auto& e : edges)
-      if (e.first == x) y = e.second, ++count;
+    for (std::size_t i = 0; i < n; ++i)
+      if (edges[i].first == x) y = edges[i].second, ++count;
     return y;
   };
   // Start at a vertex that is no edge's head (a path's first vertex), else anywhere (a cycle).
   CellIndex start = edges[0].first;
-  for (auto& e : edges) {
+  for (std::size_t i = 0; i < n; ++i) {
     bool has_pred = false;
-    for (auto& f : edges) has_pred |= f.second == e.first;
+    for (std::size_t j = 0; j < n; ++j) has_pred |= edges[j].second == edges[i].first;
     if (!has_pred) {
-      start = e.first;
+      start = edges[i].first;
       break;
     }
   }
   ring.push_back(start);
   CellIndex x = start;
-  for (std::size_t steps = 0; steps < edges.size(); ++steps) {
+  for (std::size_t steps = 0; steps < n; ++steps) {
     int count;
     CellIndex y = successor(x, count);
     if (count != 1) return false;
     if (y == start) {
       closed = true;
-      return steps + 1 == edges.size();
+      return steps + 1 == n;
     }
     if (std::find(ring.begin(), ring.end(), y) != ring.end()) return false;
     ring.push_back(y);
     x = y;
   }
-  return ring.size() == edges.size() + 1;  // a path of |edges| edges using every edge
+  return ring.size() == n + 1;  // a path of n edges using every edge
 }
 
 bool Complex::on_boundary(CellIndex c) const {
-  std::vector<CellIndex> ring;
+  thread_local std::vector<CellIndex> ring;  // reused: no allocation once warm
   bool closed;
   return link_2d(c, ring, closed) && !closed;
 }

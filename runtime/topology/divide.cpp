@@ -1,5 +1,12 @@
 // Cell division in 2D: internal (Figure 21), on the boundary along it (Figure 22) and away
 // from it (Figure 23), and the direction of least resistance.
+//
+// Hot path: every buffer is thread-local scratch reused across divisions (no heap allocation
+// once warm), the link is walked once per division, the per-face direction weights are
+// computed once and each candidate's score is accumulated incrementally (bit-identical to
+// summing it afresh: the same additions in the same order), and candidates are small keys
+// whose triangles are only written out for the ones actually tried (the best first; the rest
+// are sorted only when the best cannot be realised).
 #include "topology/topology2d.h"
 
 #include "topology/heavy_validation.h"
@@ -10,6 +17,7 @@
 #include <array>
 #include <cmath>
 #include <tuple>
+#include <vector>
 
 namespace sds::topo2d {
 namespace {
@@ -42,39 +50,82 @@ Eigen::Vector2d sector_middle(const Eigen::Vector2d& c, const Eigen::Vector2d& p
   return rotate(e, 0.5 * ccw_angle(e, unit(q - c)));
 }
 
-// A candidate division: the triangles replacing the mother's star, ranked by how equal the
-// split is (imbalance, lower first), then by how well it follows the direction (score).
-struct Plan {
-  std::vector<Tri> tris;
+// A candidate division, ranked by how equal the split is (imbalance, lower first), then by
+// how well it follows the direction (score, higher first), then by enumeration order
+// (determinism). Arc split (internal, away): fore takes faces [s, s+nf) of the link (mod n
+// when closed). Along: daughter P = (sigma > 0 ? fore : aft) takes faces [0, s), Q the rest.
+struct Candidate {
   int imbalance;
   int fore_faces;
   double score;
-  int order;  // enumeration order, the final tie-break (determinism)
+  int order;
+  int s, nf, sigma;
 };
 
-bool plan_before(const Plan& a, const Plan& b) {
+bool before(const Candidate& a, const Candidate& b) {
   return std::tie(a.imbalance, a.fore_faces, b.score, a.order) < std::tie(b.imbalance, b.fore_faces, a.score, b.order);
 }
 
-// Tries each placement distance; mutates and returns the daughters on the first valid one.
-Division realise(Complex& k, CellIndex c, const std::vector<Tri>& tris, const Eigen::Vector2d& dir) {
+enum class Split { Arc, Along };
+
+struct Scratch {
+  std::vector<CellIndex> ring;   // the mother's link (Complex::link_2d order)
+  std::vector<double> weight;    // internal/away: per face, sector middle . dir
+  std::vector<double> partial;   // per arc start, the score accumulated so far
+  std::vector<Eigen::Vector2d> offset;  // along: unit vectors from the mother to its link
+  std::vector<Candidate> cands;
+  std::vector<Tri> tris;         // the triangles of the candidate being tried
+  std::vector<SimplexIndex> star;
+};
+
+Scratch& scratch() {
+  thread_local Scratch s;
+  return s;
+}
+
+bool ring_of(const Complex& k, CellIndex c, std::vector<CellIndex>& ring, bool& closed) {
+  return k.alive(c) && k.link_2d(c, ring, closed);
+}
+
+// The triangles replacing the mother's star for candidate x.
+void write_tris(const std::vector<CellIndex>& ring, bool closed, Split split, const Candidate& x, std::vector<Tri>& tris) {
+  tris.clear();
+  const int n = int(ring.size());
+  if (split == Split::Arc) {
+    // Fore takes faces [s, s+nf); the split endpoints a = ring[s], b = ring[s+nf] get
+    // (a, fore, aft) and (fore, b, aft).
+    const int faces = closed ? n : n - 1;
+    for (int j = 0; j < faces; ++j) {
+      bool fore = closed ? ((j - x.s + n) % n) < x.nf : (j >= x.s && j < x.s + x.nf);
+      tris.push_back({fore ? kFore : kAft, ring[j], ring[(j + 1) % n]});
+    }
+    tris.push_back({ring[x.s], kFore, kAft});
+    tris.push_back({kFore, ring[(x.s + x.nf) % n], kAft});
+    return;
+  }
+  // Along: the new triangle is (P, ring[s], Q).
+  const int m = n - 1;
+  CellIndex p = x.sigma > 0 ? kFore : kAft, q = x.sigma > 0 ? kAft : kFore;
+  for (int j = 0; j < m; ++j) tris.push_back({j < x.s ? p : q, ring[j], ring[j + 1]});
+  tris.push_back({p, ring[x.s], q});
+}
+
+// Tries each placement distance for w.tris; mutates and returns the daughters on the first
+// valid one.
+Division realise(Complex& k, CellIndex c, Scratch& w, const Eigen::Vector2d& dir, double base, double r_daughter) {
   const Eigen::Vector2d pc = k.pos2(c);
-  const double r_daughter = k.radius(c) / std::sqrt(2.0);
-  double nearest = INFINITY;
-  for (CellIndex n : k.neighbours(c)) nearest = std::min(nearest, (k.pos2(n) - pc).norm());
-  const double base = std::min(r_daughter > 0 ? r_daughter : nearest, 0.45 * nearest);
   for (double f : {1.0, 0.5, 0.2, 0.05, 0.01}) {
-    Eigen::Vector2d pf = pc + f * base * dir, pa = pc - f * base * dir;
+    const Eigen::Vector2d pf = pc + f * base * dir, pa = pc - f * base * dir;
     auto at = [&](CellIndex x) -> Eigen::Vector2d { return x == kFore ? pf : x == kAft ? pa : Eigen::Vector2d(k.pos2(x)); };
     bool ok = true;
-    for (const Tri& t : tris) ok = ok && well_shaped(at(t[0]), at(t[1]), at(t[2]));
+    for (std::size_t i = 0; i < w.tris.size() && ok; ++i) ok = well_shaped(at(w.tris[i][0]), at(w.tris[i][1]), at(w.tris[i][2]));
     if (!ok) continue;
-    std::vector<SimplexIndex> star = k.incident(c);
-    for (SimplexIndex s : star) k.remove_simplex(s);
+    w.star.assign(k.incident(c).begin(), k.incident(c).end());
+    for (SimplexIndex s : w.star) k.remove_simplex(s);
     CellIndex fore = k.add_cell(pf, r_daughter);
     k.pos2(c) = pa;
     k.set_radius(c, r_daughter);
-    for (const Tri& t : tris) {
+    for (const Tri& t : w.tris) {
       Tri u = t;
       for (CellIndex& x : u) x = x == kFore ? fore : x == kAft ? c : x;
       k.add_triangle(u[0], u[1], u[2]);
@@ -85,123 +136,134 @@ Division realise(Complex& k, CellIndex c, const std::vector<Tri>& tris, const Ei
   return {};
 }
 
-Division realise_best(Complex& k, CellIndex c, std::vector<Plan>& plans, const Eigen::Vector2d& dir) {
-  std::sort(plans.begin(), plans.end(), plan_before);
-  for (const Plan& p : plans) {
-    Division d = realise(k, c, p.tris, dir);
+// Realises the best candidate of w.cands that can be realised (w.ring is c's link).
+Division realise_best(Complex& k, CellIndex c, Scratch& w, bool closed, Split split, const Eigen::Vector2d& dir) {
+  auto& cs = w.cands;
+  if (cs.empty()) return {};
+  const Eigen::Vector2d pc = k.pos2(c);
+  const double r_daughter = k.radius(c) / std::sqrt(2.0);
+  double nearest = INFINITY;  // the link holds every neighbour
+  for (CellIndex n : w.ring) nearest = std::min(nearest, (k.pos2(n) - pc).norm());
+  const double base = std::min(r_daughter > 0 ? r_daughter : nearest, 0.45 * nearest);
+  std::iter_swap(cs.begin(), std::min_element(cs.begin(), cs.end(), before));
+  for (std::size_t i = 0; i < cs.size(); ++i) {
+    if (i == 1) std::sort(cs.begin() + 1, cs.end(), before);  // the best failed: rank the rest
+    write_tris(w.ring, closed, split, cs[i], w.tris);
+    Division d = realise(k, c, w, dir, base, r_daughter);
     if (d.ok) return d;
   }
   return {};
 }
 
-// Fore takes faces [s, s+nf) of the link (mod n when closed); the rest go to aft; the split
-// endpoints a = ring[s], b = ring[s+nf] get (a, fore, aft) and (fore, b, aft).
-std::vector<Tri> arc_split(const std::vector<CellIndex>& ring, bool closed, int s, int nf) {
-  const int n = int(ring.size());
-  const int faces = closed ? n : n - 1;
-  std::vector<Tri> tris;
-  for (int j = 0; j < faces; ++j) {
-    bool fore = closed ? ((j - s + n) % n) < nf : (j >= s && j < s + nf);
-    tris.push_back({fore ? kFore : kAft, ring[j], ring[(j + 1) % n]});
-  }
-  tris.push_back({ring[s], kFore, kAft});
-  tris.push_back({kFore, ring[(s + nf) % n], kAft});
-  return tris;
+// Per link face j (from ring[j] to ring[j+1]), how far its sector points along dir.
+void face_weights(const Complex& k, CellIndex c, Scratch& w, int faces, const Eigen::Vector2d& dir) {
+  const int n = int(w.ring.size());
+  w.weight.resize(std::size_t(faces));
+  for (int j = 0; j < faces; ++j)
+    w.weight[j] = sector_middle(k.pos2(c), k.pos2(w.ring[j]), k.pos2(w.ring[(j + 1) % n])).dot(dir);
 }
 
-double arc_score(const Complex& k, CellIndex c, const std::vector<CellIndex>& ring, bool closed, int s, int nf,
-                 const Eigen::Vector2d& dir) {
-  const int n = int(ring.size());
-  double score = 0;
-  for (int i = 0; i < nf; ++i) {
-    int j = closed ? (s + i) % n : s + i;
-    score += sector_middle(k.pos2(c), k.pos2(ring[j]), k.pos2(ring[(j + 1) % n])).dot(dir);
-  }
-  return score;
+Eigen::Vector2d normal_of(const Complex& k, CellIndex c, const std::vector<CellIndex>& ring) {
+  return -sector_middle(k.pos2(c), k.pos2(ring.front()), k.pos2(ring.back()));
 }
 
-bool ring_of(const Complex& k, CellIndex c, std::vector<CellIndex>& ring, bool& closed) {
-  return k.alive(c) && k.link_2d(c, ring, closed);
+// The bodies of the public operations, with c's link already in w.ring.
+Division internal_with(Complex& k, CellIndex c, Scratch& w, const Eigen::Vector2d& direction) {
+  Eigen::Vector2d dir = unit(direction);
+  if (dir.squaredNorm() == 0) return {};
+  const int n = int(w.ring.size());
+  face_weights(k, c, w, n, dir);
+  w.cands.clear();
+  w.partial.assign(std::size_t(n), 0.0);
+  for (int nf = 1; nf < n; ++nf)
+    for (int s = 0; s < n; ++s) {
+      w.partial[s] += w.weight[(s + nf - 1) % n];  // faces s .. s+nf-1, added in that order
+      w.cands.push_back({std::abs(2 * nf - n), nf, w.partial[s], int(w.cands.size()), s, nf, 0});
+    }
+  return realise_best(k, c, w, true, Split::Arc, dir);
+}
+
+Division away_with(Complex& k, CellIndex c, Scratch& w, const Eigen::Vector2d& direction) {
+  Eigen::Vector2d dir = unit(direction);
+  if (dir.squaredNorm() == 0) return {};
+  if (dir.dot(normal_of(k, c, w.ring)) > 0) dir = -dir;  // the fore daughter goes inward
+  const int m = int(w.ring.size()) - 1;
+  face_weights(k, c, w, m, dir);
+  w.cands.clear();
+  w.partial.assign(std::size_t(m), 0.0);
+  for (int nf = 1; nf <= m; ++nf)
+    for (int s = 0; s + nf <= m; ++s) {
+      w.partial[s] += w.weight[s + nf - 1];
+      w.cands.push_back({std::abs(2 * nf - m), 0, w.partial[s], int(w.cands.size()), s, nf, 0});
+    }
+  return realise_best(k, c, w, false, Split::Arc, dir);
+}
+
+Division along_with(Complex& k, CellIndex c, Scratch& w, const Eigen::Vector2d& direction) {
+  Eigen::Vector2d normal = normal_of(k, c, w.ring);
+  Eigen::Vector2d dir = unit(direction - direction.dot(normal) * normal);  // keep both daughters on the boundary
+  if (dir.squaredNorm() == 0) dir = Eigen::Vector2d(-normal.y(), normal.x());
+  const int m = int(w.ring.size()) - 1;
+  const Eigen::Vector2d pc = k.pos2(c);
+  w.offset.resize(std::size_t(m + 1));
+  for (int j = 0; j <= m; ++j) w.offset[j] = unit(k.pos2(w.ring[j]) - pc);
+  w.cands.clear();
+  for (int s = 0; s <= m; ++s)
+    for (int sigma : {1, -1}) {
+      double score = 0;
+      for (int j = 0; j <= m; ++j) {
+        double wj = w.offset[j].dot(sigma * dir);
+        score += (j < s ? wj : 0) - (j > s ? wj : 0);
+      }
+      w.cands.push_back({std::abs(2 * s - m), 0, score, int(w.cands.size()), s, 0, sigma});
+    }
+  return realise_best(k, c, w, false, Split::Along, dir);
 }
 
 }  // namespace
 
 Eigen::Vector2d boundary_normal(const Complex& k, CellIndex c) {
-  std::vector<CellIndex> ring;
+  Scratch& w = scratch();
   bool closed;
-  if (!ring_of(k, c, ring, closed) || closed) return Eigen::Vector2d::Zero();
-  return -sector_middle(k.pos2(c), k.pos2(ring.front()), k.pos2(ring.back()));
+  if (!ring_of(k, c, w.ring, closed) || closed) return Eigen::Vector2d::Zero();
+  return normal_of(k, c, w.ring);
 }
 
 Division divide_internal(Complex& k, CellIndex c, const Eigen::Vector2d& direction) {
-  std::vector<CellIndex> ring;
+  Scratch& w = scratch();
   bool closed;
-  Eigen::Vector2d dir = unit(direction);
-  if (!ring_of(k, c, ring, closed) || !closed || dir.squaredNorm() == 0) return {};
-  const int n = int(ring.size());
-  std::vector<Plan> plans;
-  for (int nf = 1; nf < n; ++nf)
-    for (int s = 0; s < n; ++s)
-      plans.push_back({arc_split(ring, true, s, nf), std::abs(2 * nf - n), nf, arc_score(k, c, ring, true, s, nf, dir),
-                       int(plans.size())});
-  return realise_best(k, c, plans, dir);
+  if (!ring_of(k, c, w.ring, closed) || !closed) return {};
+  return internal_with(k, c, w, direction);
 }
 
 Division divide_boundary_away(Complex& k, CellIndex c, const Eigen::Vector2d& direction) {
-  std::vector<CellIndex> ring;
+  Scratch& w = scratch();
   bool closed;
-  Eigen::Vector2d dir = unit(direction);
-  if (!ring_of(k, c, ring, closed) || closed || dir.squaredNorm() == 0) return {};
-  if (dir.dot(boundary_normal(k, c)) > 0) dir = -dir;  // the fore daughter goes inward
-  const int m = int(ring.size()) - 1;
-  std::vector<Plan> plans;
-  for (int nf = 1; nf <= m; ++nf)
-    for (int s = 0; s + nf <= m; ++s)
-      plans.push_back({arc_split(ring, false, s, nf), std::abs(2 * nf - m), 0, arc_score(k, c, ring, false, s, nf, dir),
-                       int(plans.size())});
-  return realise_best(k, c, plans, dir);
+  if (!ring_of(k, c, w.ring, closed) || closed) return {};
+  return away_with(k, c, w, direction);
 }
 
 Division divide_boundary_along(Complex& k, CellIndex c, const Eigen::Vector2d& direction) {
-  std::vector<CellIndex> ring;
+  Scratch& w = scratch();
   bool closed;
-  if (!ring_of(k, c, ring, closed) || closed) return {};
-  Eigen::Vector2d normal = boundary_normal(k, c);
-  Eigen::Vector2d dir = unit(direction - direction.dot(normal) * normal);  // keep both daughters on the boundary
-  if (dir.squaredNorm() == 0) dir = Eigen::Vector2d(-normal.y(), normal.x());
-  const int m = int(ring.size()) - 1;
-  const Eigen::Vector2d pc = k.pos2(c);
-  std::vector<Plan> plans;
-  for (int s = 0; s <= m; ++s)
-    for (int sigma : {1, -1}) {
-      // Daughter P takes faces [0, s) and Q faces [s, m); the new triangle is (P, ring[s], Q).
-      CellIndex p = sigma > 0 ? kFore : kAft, q = sigma > 0 ? kAft : kFore;
-      std::vector<Tri> tris;
-      for (int j = 0; j < m; ++j) tris.push_back({j < s ? p : q, ring[j], ring[j + 1]});
-      tris.push_back({p, ring[s], q});
-      double score = 0;
-      for (int j = 0; j <= m; ++j) {
-        double w = unit(k.pos2(ring[j]) - pc).dot(sigma * dir);
-        score += (j < s ? w : 0) - (j > s ? w : 0);
-      }
-      plans.push_back({std::move(tris), std::abs(2 * s - m), 0, score, int(plans.size())});
-    }
-  return realise_best(k, c, plans, dir);
+  if (!ring_of(k, c, w.ring, closed) || closed) return {};
+  return along_with(k, c, w, direction);
 }
 
 Division divide(Complex& k, CellIndex c, const Eigen::Vector2d& dir) {
-  std::vector<CellIndex> ring;
+  Scratch& w = scratch();
   bool closed;
-  if (!ring_of(k, c, ring, closed)) return {};
-  if (closed) return divide_internal(k, c, dir);
-  Eigen::Vector2d normal = boundary_normal(k, c);
+  if (!ring_of(k, c, w.ring, closed)) return {};
+  if (closed) return internal_with(k, c, w, dir);
+  // A failed attempt changes nothing, so the fallback reuses the link.
+  Eigen::Vector2d normal = normal_of(k, c, w.ring);
   Eigen::Vector2d tangent(-normal.y(), normal.x());
   if (std::abs(dir.dot(normal)) > std::abs(dir.dot(tangent))) {
-    Division d = divide_boundary_away(k, c, dir);
-    return d.ok ? d : divide_boundary_along(k, c, dir);
+    Division d = away_with(k, c, w, dir);
+    return d.ok ? d : along_with(k, c, w, dir);
   }
-  Division d = divide_boundary_along(k, c, dir);
-  return d.ok ? d : divide_boundary_away(k, c, dir);
+  Division d = along_with(k, c, w, dir);
+  return d.ok ? d : away_with(k, c, w, dir);
 }
 
 Eigen::Vector2d least_resistance_direction(const Complex& k, CellIndex c) {

@@ -118,28 +118,35 @@ bool in_tetrahedron(const Vec& p, const std::array<Vec, 4>& t, std::array<double
 
 void Detector3::build_connectivity(const Mesh3& mesh) {
   const std::size_t n = mesh.x.size();
-  nbr_offset_.assign(n + 1, 0);
+  if (mesh.nbr_offset.size() == n + 1) {
+    nbr_offset_ = mesh.nbr_offset;
+    nbr_list_ = mesh.nbr_list;
+    return;
+  }
+  own_offset_.assign(n + 1, 0);
   for (const auto& t : mesh.tets)
-    for (std::int32_t v : t) nbr_offset_[v + 1] += 3;
-  for (std::size_t i = 0; i < n; ++i) nbr_offset_[i + 1] += nbr_offset_[i];
-  nbr_list_.resize(nbr_offset_[n]);
-  nbr_cursor_.assign(nbr_offset_.begin(), nbr_offset_.end() - 1);
+    for (std::int32_t v : t) own_offset_[v + 1] += 3;
+  for (std::size_t i = 0; i < n; ++i) own_offset_[i + 1] += own_offset_[i];
+  own_list_.resize(own_offset_[n]);
+  nbr_cursor_.assign(own_offset_.begin(), own_offset_.end() - 1);
   for (const auto& t : mesh.tets)
     for (int a = 0; a < 4; ++a)
       for (int b = 0; b < 4; ++b)
-        if (a != b) nbr_list_[nbr_cursor_[t[a]]++] = t[b];
+        if (a != b) own_list_[nbr_cursor_[t[a]]++] = t[b];
   // Sort and deduplicate each list, compacting in place (lists only move towards the front).
   std::int32_t out = 0;
   for (std::size_t v = 0; v < n; ++v) {
-    auto first = nbr_list_.begin() + nbr_offset_[v], last = nbr_list_.begin() + nbr_offset_[v + 1];
+    auto first = own_list_.begin() + own_offset_[v], last = own_list_.begin() + own_offset_[v + 1];
     std::sort(first, last);
     last = std::unique(first, last);
     const std::int32_t count = static_cast<std::int32_t>(last - first);
-    std::copy(first, last, nbr_list_.begin() + out);
-    nbr_offset_[v] = out;
+    std::copy(first, last, own_list_.begin() + out);
+    own_offset_[v] = out;
     out += count;
   }
-  nbr_offset_[n] = out;
+  own_offset_[n] = out;
+  nbr_offset_ = own_offset_;
+  nbr_list_ = std::span<const std::int32_t>(own_list_.data(), static_cast<std::size_t>(out));
 }
 
 bool Detector3::adjacent(std::int32_t v, const std::array<std::int32_t, 4>& t, Adjacency adjacency) const {
@@ -241,71 +248,90 @@ const std::vector<std::int32_t>& Detector3::find_penetrations(const Mesh3& mesh,
   inside_tet_.assign(n, -1);
   build_hash(mesh, params);
   if (!hashed_) return inside_tet_;
+  // Tetrahedra in fixed chunks: each chunk lists its geometric hits (a cell inside a tetrahedron
+  // it is not a corner of); adjacency and the choice among several tetrahedra follow serially,
+  // in chunk order, so the result does not depend on the threads.
+  const std::size_t chunks = chunk_count(mesh.tets.size());
+  if (chunk_hits_.size() < chunks) chunk_hits_.resize(chunks);
+  chunk_tests_.assign(chunks, 0);
+  for_chunks(runner, chunks, [&](std::size_t chunk) {
+    const ChunkRange range = chunk_range(chunk, mesh.tets.size());
+    std::vector<std::array<std::uint32_t, 2>>& hits = chunk_hits_[chunk];
+    hits.clear();
+    std::size_t tests = 0;
+    for (std::size_t ti = range.begin; ti < range.end; ++ti) {
+      const auto& t = mesh.tets[ti];
+      const std::array<Vec, 4> p{at(mesh, t[0]), at(mesh, t[1]), at(mesh, t[2]), at(mesh, t[3])};
+      Vec lo = p[0], hi = p[0];
+      for (int c = 1; c < 4; ++c)
+        for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], p[c][d]), hi[d] = std::max(hi[d], p[c][d]);
+      if (cell_i_[t[0]] == kUnhashed || cell_i_[t[1]] == kUnhashed || cell_i_[t[2]] == kUnhashed ||
+          cell_i_[t[3]] == kUnhashed)
+        continue;  // a corner beyond the grid (or not a number)
+      // The rare slow path: a candidate inside the box, not a corner.
+      auto test_inside = [&](std::uint32_t v, const Vec& q) {
+        ++tests;
+        std::array<double, 4> w;
+        if (in_tetrahedron(q, p, w)) hits.push_back({v, static_cast<std::uint32_t>(ti)});
+      };
+      // Every candidate: one branch for the box (most fail it, unpredictably), then the corners.
+      auto test = [&](std::uint32_t v, const Vec& q) __attribute__((always_inline)) {
+        if ((q[0] < lo[0]) | (q[0] > hi[0]) | (q[1] < lo[1]) | (q[1] > hi[1]) | (q[2] < lo[2]) | (q[2] > hi[2])) return;
+        const std::int32_t u = static_cast<std::int32_t>(v);
+        if ((u == t[0]) | (u == t[1]) | (u == t[2]) | (u == t[3])) return;
+        test_inside(v, q);
+      };
+      // The grid range of the box: the corners' own grid cells (already known from hashing).
+      const std::int32_t i0 = std::min({cell_i_[t[0]], cell_i_[t[1]], cell_i_[t[2]], cell_i_[t[3]]});
+      const std::int32_t i1 = std::max({cell_i_[t[0]], cell_i_[t[1]], cell_i_[t[2]], cell_i_[t[3]]});
+      const std::int32_t j0 = std::min({cell_j_[t[0]], cell_j_[t[1]], cell_j_[t[2]], cell_j_[t[3]]});
+      const std::int32_t j1 = std::max({cell_j_[t[0]], cell_j_[t[1]], cell_j_[t[2]], cell_j_[t[3]]});
+      const std::int32_t k0 = std::min({cell_k_[t[0]], cell_k_[t[1]], cell_k_[t[2]], cell_k_[t[3]]});
+      const std::int32_t k1 = std::max({cell_k_[t[0]], cell_k_[t[1]], cell_k_[t[2]], cell_k_[t[3]]});
+      const double cells = (double(i1) - i0 + 1) * (double(j1) - j0 + 1) * (double(k1) - k0 + 1);
+      if (cells > static_cast<double>(n) + 64) {  // a stretched tetrahedron: scan the cells directly
+        for (std::uint32_t v = 0; v < n; ++v)
+          if (cell_i_[v] != kUnhashed && (mesh.tested.size() != n || mesh.tested[v]))
+            test(v, at(mesh, static_cast<std::int32_t>(v)));
+        continue;
+      }
+      if (dense_) {  // a row's cells are consecutive buckets: one run of items per row
+        for (std::int32_t k = k0; k <= k1; ++k)
+          for (std::int32_t j = j0; j <= j1; ++j) {
+            const std::int64_t row = bucket_of(i0, j, k);
+            const std::uint32_t end = bucket_offset_[row + (i1 - i0) + 1];
+            for (std::uint32_t s = bucket_offset_[row]; s < end; ++s) {
+              const Item& item = bucket_items_[s];
+              test(item.v, {item.x, item.y, item.z});
+            }
+          }
+        continue;
+      }
+      for (std::int32_t k = k0; k <= k1; ++k)
+        for (std::int32_t j = j0; j <= j1; ++j)
+          for (std::int32_t i = i0; i <= i1; ++i) {
+            const std::size_t b = hash_cell3(i, j, k, table_size_);
+            for (std::uint32_t s = bucket_offset_[b]; s < bucket_offset_[b + 1]; ++s) {
+              const Item& item = bucket_items_[s];
+              if (item.i == i && item.j == j && item.k == k) test(item.v, {item.x, item.y, item.z});
+            }
+          }
+    }
+    chunk_tests_[chunk] = tests;
+  });
   bool connectivity = false;  // built on the first geometric hit (most calls find none)
   std::size_t tests = 0, penetrating = 0;
-  for (std::size_t ti = 0; ti < mesh.tets.size(); ++ti) {
-    const auto& t = mesh.tets[ti];
-    const std::array<Vec, 4> p{at(mesh, t[0]), at(mesh, t[1]), at(mesh, t[2]), at(mesh, t[3])};
-    Vec lo = p[0], hi = p[0];
-    for (int c = 1; c < 4; ++c)
-      for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], p[c][d]), hi[d] = std::max(hi[d], p[c][d]);
-    if (cell_i_[t[0]] == kUnhashed || cell_i_[t[1]] == kUnhashed || cell_i_[t[2]] == kUnhashed ||
-        cell_i_[t[3]] == kUnhashed)
-      continue;  // a corner beyond the grid (or not a number)
-    // The rare slow path: a candidate inside the box, not a corner.
-    auto test_inside = [&](std::uint32_t v, const Vec& q) {
-      ++tests;
-      std::array<double, 4> w;
-      if (!in_tetrahedron(q, p, w)) return;
+  for (std::size_t chunk = 0; chunk < chunks; ++chunk) {
+    tests += chunk_tests_[chunk];
+    for (const auto& [v, ti] : chunk_hits_[chunk]) {
+      const auto& t = mesh.tets[ti];
       if (!connectivity) build_connectivity(mesh), connectivity = true;
-      if (adjacent(static_cast<std::int32_t>(v), t, params.adjacency)) return;
+      if (adjacent(static_cast<std::int32_t>(v), t, params.adjacency)) continue;
       // Of several, the first by sorted corners: the same whatever the order of the input.
-      if (inside_tet_[v] >= 0 && !(sorted_corners(t) < sorted_corners(mesh.tets[inside_tet_[v]]))) return;
+      if (inside_tet_[v] >= 0 && !(sorted_corners(t) < sorted_corners(mesh.tets[inside_tet_[v]]))) continue;
       penetrating += inside_tet_[v] < 0;
       inside_tet_[v] = static_cast<std::int32_t>(ti);
-    };
-    // Every candidate: one branch for the box (most fail it, unpredictably), then the corners.
-    auto test = [&](std::uint32_t v, const Vec& q) __attribute__((always_inline)) {
-      if ((q[0] < lo[0]) | (q[0] > hi[0]) | (q[1] < lo[1]) | (q[1] > hi[1]) | (q[2] < lo[2]) | (q[2] > hi[2])) return;
-      const std::int32_t u = static_cast<std::int32_t>(v);
-      if ((u == t[0]) | (u == t[1]) | (u == t[2]) | (u == t[3])) return;
-      test_inside(v, q);
-    };
-    // The grid range of the box: the corners' own grid cells (already known from hashing).
-    const std::int32_t i0 = std::min({cell_i_[t[0]], cell_i_[t[1]], cell_i_[t[2]], cell_i_[t[3]]});
-    const std::int32_t i1 = std::max({cell_i_[t[0]], cell_i_[t[1]], cell_i_[t[2]], cell_i_[t[3]]});
-    const std::int32_t j0 = std::min({cell_j_[t[0]], cell_j_[t[1]], cell_j_[t[2]], cell_j_[t[3]]});
-    const std::int32_t j1 = std::max({cell_j_[t[0]], cell_j_[t[1]], cell_j_[t[2]], cell_j_[t[3]]});
-    const std::int32_t k0 = std::min({cell_k_[t[0]], cell_k_[t[1]], cell_k_[t[2]], cell_k_[t[3]]});
-    const std::int32_t k1 = std::max({cell_k_[t[0]], cell_k_[t[1]], cell_k_[t[2]], cell_k_[t[3]]});
-    const double cells = (double(i1) - i0 + 1) * (double(j1) - j0 + 1) * (double(k1) - k0 + 1);
-    if (cells > static_cast<double>(n) + 64) {  // a stretched tetrahedron: scan the cells directly
-      for (std::uint32_t v = 0; v < n; ++v)
-        if (cell_i_[v] != kUnhashed && (mesh.tested.size() != n || mesh.tested[v]))
-          test(v, at(mesh, static_cast<std::int32_t>(v)));
-      continue;
     }
-    if (dense_) {  // a row's cells are consecutive buckets: one run of items per row
-      for (std::int32_t k = k0; k <= k1; ++k)
-        for (std::int32_t j = j0; j <= j1; ++j) {
-          const std::int64_t row = bucket_of(i0, j, k);
-          const std::uint32_t end = bucket_offset_[row + (i1 - i0) + 1];
-          for (std::uint32_t s = bucket_offset_[row]; s < end; ++s) {
-            const Item& item = bucket_items_[s];
-            test(item.v, {item.x, item.y, item.z});
-          }
-        }
-      continue;
-    }
-    for (std::int32_t k = k0; k <= k1; ++k)
-      for (std::int32_t j = j0; j <= j1; ++j)
-        for (std::int32_t i = i0; i <= i1; ++i) {
-          const std::size_t b = hash_cell3(i, j, k, table_size_);
-          for (std::uint32_t s = bucket_offset_[b]; s < bucket_offset_[b + 1]; ++s) {
-            const Item& item = bucket_items_[s];
-            if (item.i == i && item.j == j && item.k == k) test(item.v, {item.x, item.y, item.z});
-          }
-        }
   }
   stats_.candidate_tests = tests;
   stats_.penetrating = penetrating;

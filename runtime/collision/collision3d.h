@@ -24,6 +24,7 @@
 // detector does not allocate unless the organism grew.
 #pragma once
 
+#include "sim/parallel.h"
 #include "surface/surface.h"
 
 #include <array>
@@ -56,6 +57,10 @@ struct Mesh3 {
   // times faster on large organisms. The response still moves interior cells (tetrahedron
   // corners) and reads every cell's position.
   std::span<const std::uint8_t> tested = {};
+  // The cells' neighbours (the other corners of their tetrahedra) as a CSR: n + 1 offsets and
+  // sorted lists, when the caller has them (the step's adjacency); empty: built from `tets`
+  // on the first geometric hit. Must describe `tets` exactly.
+  std::span<const std::int32_t> nbr_offset = {}, nbr_list = {};
 };
 
 // Which tetrahedra a cell v is never tested against.
@@ -111,6 +116,10 @@ struct Stats3 {
 
 class Detector3 {
  public:
+  // Threads for the tetrahedra of find_penetrations, in fixed chunks (nullptr: inline); the
+  // contacts are the same for any thread count.
+  ChunkRunner* runner = nullptr;
+
   // Finds every penetrating cell; contacts sorted by vertex, independent of the order of the
   // tetrahedra (and of their corners, to rounding) and of the hash's iteration order.
   const std::vector<Contact3>& detect(const Mesh3& mesh, const Params3& params = {});
@@ -141,7 +150,8 @@ class Detector3 {
 
   // Connectivity (rebuilt each call): cell -> neighbours (CSR, sorted), boundary triangles
   // oriented outward, triangles hashed by the grid cells their bounding boxes cover.
-  std::vector<std::int32_t> nbr_offset_, nbr_list_, nbr_cursor_;
+  std::span<const std::int32_t> nbr_offset_, nbr_list_;  // the mesh's CSR or the one built here
+  std::vector<std::int32_t> own_offset_, own_list_, nbr_cursor_;
   surface::SortScratch<4> face_keys_;  // boundary_faces' scratch
   std::vector<surface::BoundaryFace> faces_;
   std::vector<std::array<std::int32_t, 3>> boundary_;   // outward oriented
@@ -173,6 +183,9 @@ class Detector3 {
   bool hashed_ = false;
   // Per-cell results.
   std::vector<std::int32_t> inside_tet_;
+  // find_penetrations' per-chunk geometric hits (cell, tetrahedron) and point tests.
+  std::vector<std::vector<std::array<std::uint32_t, 2>>> chunk_hits_;
+  std::vector<std::size_t> chunk_tests_;
   std::vector<std::int32_t> hops_;  // -2 not penetrating, -1 unknown yet, else hops
   std::vector<double> depth_, dir_x_, dir_y_, dir_z_;
   std::vector<std::int32_t> wave_, next_wave_;

@@ -55,9 +55,27 @@ void index_triangles_2d(std::span<const std::array<std::int32_t, 3>> triangles, 
 // 3D: the P1 finite-element stiffness, w_ij = (1/6) Σ_tets l_kl cot θ_kl (θ_kl the dihedral
 // angle at the opposite edge kl), computed as −(a_i·a_j)/(9 vol) from the face area vectors;
 // V_i = a quarter of the volume of every incident tetrahedron. Negative weights clamped to 0.
+// The CSR holds every edge of the tetrahedra (a degenerate one's edges too, weight 0 unless
+// another tetrahedron gives them one). Equal, bit for bit, to update_operator_3d on that CSR.
 Operator build_operator_3d(std::span<const double> x, std::span<const double> y,
                            std::span<const double> z,
                            std::span<const std::array<std::int32_t, 4>> tetrahedra);
+// The 3D weights and measures in place, for an operator whose CSR (cells, row_start, neighbour:
+// sorted, symmetric, holding every edge of the tetrahedra) is already set, as the step keeps
+// its neighbour CSR while only the geometry changes. `tet_start`/`cell_tets` is each cell's
+// incidence (cells + 1 offsets; entries 4·tet + corner, increasing tet within a cell), as
+// Adjacency3 has it. Two passes, both in fixed chunks on `runner` (nullptr: inline): per
+// tetrahedron its six weights and quarter volume into `scratch`, then per cell its row and
+// measure summed over its tetrahedra in increasing order, so w_ij and w_ji are the same sum
+// and the result is bit-identical for any thread count. No allocation once warm.
+struct OperatorScratch3 {
+  std::vector<std::array<double, 7>> tet;  // six pair weights (01 02 03 12 13 23), vol/4 (0: degenerate)
+  std::vector<std::array<int, 2>> counts;  // per chunk: degenerate tetrahedra, clamped row entries
+};
+void update_operator_3d(std::span<const double> x, std::span<const double> y, std::span<const double> z,
+                        std::span<const std::array<std::int32_t, 4>> tetrahedra,
+                        std::span<const std::int32_t> tet_start, std::span<const std::int32_t> cell_tets,
+                        Operator& op, OperatorScratch3& scratch, ChunkRunner* runner = nullptr);
 
 struct Protein {
   double diffusion = 0;  // D_P, length²/time, >= 0

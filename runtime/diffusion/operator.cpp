@@ -168,48 +168,136 @@ Operator build_operator_2d(std::span<const double> x, std::span<const double> y,
   return op;
 }
 
-Operator build_operator_3d(std::span<const double> x, std::span<const double> y,
-                           std::span<const double> z,
-                           std::span<const std::array<std::int32_t, 4>> tetrahedra) {
-  Operator op;
-  op.cells = static_cast<int>(x.size());
-  op.volume.assign(op.cells, 0.0);
-  std::vector<EdgeWeight> contributions;
-  contributions.reserve(6 * tetrahedra.size());
+namespace {
+
+// Tetrahedron t's six pair weights −(a_i·a_j)/(9 vol) (pairs 01 02 03 12 13 23) and a quarter of
+// its volume, a[k] the area vector of the face opposite k (half the cross product); only
+// products a_i·a_j enter, so a consistent (inward or outward) choice is all that matters.
+// A degenerate tetrahedron gives zeros (and false).
+bool tet_weights(std::span<const double> x, std::span<const double> y, std::span<const double> z,
+                 const std::array<std::int32_t, 4>& t, std::array<double, 7>& out) {
   using V3 = std::array<double, 3>;
   auto sub = [](const V3& a, const V3& b) { return V3{a[0] - b[0], a[1] - b[1], a[2] - b[2]}; };
   auto cross = [](const V3& a, const V3& b) {
     return V3{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
   };
   auto dot = [](const V3& a, const V3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
-  for (const auto& t : tetrahedra) {
-    V3 p[4];
-    for (int k = 0; k < 4; ++k) p[k] = {x[t[k]], y[t[k]], z[t[k]]};
-    const double six_vol = std::abs(dot(sub(p[1], p[0]), cross(sub(p[2], p[0]), sub(p[3], p[0]))));
-    if (!(six_vol > 0)) {
-      ++op.degenerate_simplices;
-      continue;
-    }
-    // a[k]: area vector of the face opposite k (half the cross product); only products
-    // a_i·a_j enter, so a consistent (inward or outward) choice is all that matters.
-    V3 a[4];
-    for (int k = 0; k < 4; ++k) {
-      const V3& q0 = p[(k + 1) % 4];
-      const V3& q1 = p[(k + 2) % 4];
-      const V3& q2 = p[(k + 3) % 4];
-      V3 n = cross(sub(q1, q0), sub(q2, q0));
-      // orient every face normal away from its opposite vertex
-      if (dot(n, sub(q0, p[k])) < 0) n = {-n[0], -n[1], -n[2]};
-      a[k] = {0.5 * n[0], 0.5 * n[1], 0.5 * n[2]};
-    }
-    const double vol = six_vol / 6;
-    for (int i = 0; i < 4; ++i)
-      for (int j = i + 1; j < 4; ++j)
-        contributions.push_back(edge(t[i], t[j], -dot(a[i], a[j]) / (9 * vol)));
-    for (int k = 0; k < 4; ++k) op.volume[t[k]] += vol / 4;
+  V3 p[4];
+  for (int k = 0; k < 4; ++k) p[k] = {x[t[k]], y[t[k]], z[t[k]]};
+  const double six_vol = std::abs(dot(sub(p[1], p[0]), cross(sub(p[2], p[0]), sub(p[3], p[0]))));
+  if (!(six_vol > 0)) {
+    out.fill(0.0);
+    return false;
   }
-  assemble(contributions, op);
+  V3 a[4];
+  for (int k = 0; k < 4; ++k) {
+    const V3& q0 = p[(k + 1) % 4];
+    const V3& q1 = p[(k + 2) % 4];
+    const V3& q2 = p[(k + 3) % 4];
+    V3 n = cross(sub(q1, q0), sub(q2, q0));
+    // orient every face normal away from its opposite vertex
+    if (dot(n, sub(q0, p[k])) < 0) n = {-n[0], -n[1], -n[2]};
+    a[k] = {0.5 * n[0], 0.5 * n[1], 0.5 * n[2]};
+  }
+  const double vol = six_vol / 6;
+  int q = 0;
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j) out[q++] = -dot(a[i], a[j]) / (9 * vol);
+  out[6] = vol / 4;
+  return true;
+}
+
+// Index of the pair {i, j} (i != j, corners 0..3) in the order 01 02 03 12 13 23.
+constexpr int kPair[4][4] = {{-1, 0, 1, 2}, {0, -1, 3, 4}, {1, 3, -1, 5}, {2, 4, 5, -1}};
+
+}  // namespace
+
+void update_operator_3d(std::span<const double> x, std::span<const double> y, std::span<const double> z,
+                        std::span<const std::array<std::int32_t, 4>> tetrahedra,
+                        std::span<const std::int32_t> tet_start, std::span<const std::int32_t> cell_tets,
+                        Operator& op, OperatorScratch3& scratch, ChunkRunner* runner) {
+  const std::size_t n = static_cast<std::size_t>(op.cells);
+  const std::size_t tets = tetrahedra.size();
+  scratch.tet.resize(tets);
+  op.volume.resize(n);
+  op.weight.resize(static_cast<std::size_t>(op.row_start[n]));
+  const std::size_t tet_chunks = chunk_count(tets), cell_chunks = chunk_count(n);
+  scratch.counts.assign(std::max(tet_chunks, cell_chunks), {0, 0});
+  for_chunks(runner, tet_chunks, [&](std::size_t c) {
+    const ChunkRange r = chunk_range(c, tets);
+    int degenerate = 0;
+    for (std::size_t t = r.begin; t < r.end; ++t) degenerate += !tet_weights(x, y, z, tetrahedra[t], scratch.tet[t]);
+    scratch.counts[c][0] = degenerate;
+  });
+  // Row i: the weight of (i, j) is the sum over the tetrahedra holding both, in increasing
+  // order — the same terms in the same order as row j's (j, i).
+  for_chunks(runner, cell_chunks, [&](std::size_t c) {
+    const ChunkRange r = chunk_range(c, n);
+    int clamped = 0;
+    for (std::size_t i = r.begin; i < r.end; ++i) {
+      const std::int32_t row = op.row_start[i], row_end = op.row_start[i + 1];
+      const std::int32_t* cols = op.neighbour.data() + row;
+      double* w = op.weight.data() + row;
+      const std::int32_t len = row_end - row;
+      std::fill(w, w + len, 0.0);
+      double volume = 0;
+      for (std::int32_t e = tet_start[i]; e < tet_start[i + 1]; ++e) {
+        const std::int32_t item = cell_tets[static_cast<std::size_t>(e)];
+        const std::size_t t = static_cast<std::size_t>(item / 4);
+        const int me = item % 4;
+        const std::array<double, 7>& g = scratch.tet[t];
+        volume += g[6];
+        for (int k = 0; k < 4; ++k) {
+          if (k == me) continue;
+          const std::int32_t j = tetrahedra[t][static_cast<std::size_t>(k)];
+          std::int32_t at = 0;  // the row is short and in cache: a linear scan
+          while (cols[at] != j) ++at;
+          w[at] += g[static_cast<std::size_t>(kPair[me][k])];
+        }
+      }
+      op.volume[i] = volume;
+      for (std::int32_t e = 0; e < len; ++e)
+        if (w[e] < 0) {
+          w[e] = 0;
+          ++clamped;
+        }
+    }
+    scratch.counts[c][1] = clamped;
+  });
+  op.degenerate_simplices = 0;
+  int clamped = 0;
+  for (const auto& c : scratch.counts) {
+    op.degenerate_simplices += c[0];
+    clamped += c[1];
+  }
+  op.clamped_edges = clamped / 2;  // each edge is stored twice, once per row
   guard_volumes(op);
+}
+
+Operator build_operator_3d(std::span<const double> x, std::span<const double> y,
+                           std::span<const double> z,
+                           std::span<const std::array<std::int32_t, 4>> tetrahedra) {
+  // The CSR of the tetrahedra's edges (weights 0), each cell's incidence, then the geometry.
+  Operator op;
+  op.cells = static_cast<int>(x.size());
+  std::vector<EdgeWeight> contributions;
+  contributions.reserve(6 * tetrahedra.size());
+  std::vector<std::int32_t> tet_start(x.size() + 1, 0);
+  for (const auto& t : tetrahedra)
+    for (int i = 0; i < 4; ++i) {
+      ++tet_start[static_cast<std::size_t>(t[i]) + 1];
+      for (int j = i + 1; j < 4; ++j) contributions.push_back(edge(t[i], t[j], 0.0));
+    }
+  assemble(contributions, op);
+  std::partial_sum(tet_start.begin(), tet_start.end(), tet_start.begin());
+  std::vector<std::int32_t> cell_tets(static_cast<std::size_t>(tet_start.back()));
+  std::vector<std::int32_t> fill(tet_start.begin(), tet_start.end() - 1);
+  for (std::size_t t = 0; t < tetrahedra.size(); ++t)
+    for (int k = 0; k < 4; ++k)
+      cell_tets[static_cast<std::size_t>(fill[static_cast<std::size_t>(tetrahedra[t][k])]++)] =
+          static_cast<std::int32_t>(4 * t + static_cast<std::size_t>(k));
+  OperatorScratch3 scratch;
+  update_operator_3d(x, y, z, tetrahedra, tet_start, cell_tets, op, scratch);
   return op;
 }
 

@@ -4,7 +4,7 @@
 
 namespace sds {
 
-void Adjacency3::build(const Complex& k, Adjacency& a) {
+void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
   const std::size_t slots = k.cell_slots();
   a.live.clear();
   a.compact_of.assign(slots, -1);
@@ -35,50 +35,85 @@ void Adjacency3::build(const Complex& k, Adjacency& a) {
       cell_tets[static_cast<std::size_t>(fill_[static_cast<std::size_t>(tets[t][j])]++)] =
           static_cast<std::int32_t>(4 * t + j);
 
-  // Per cell: neighbours = the other corners of its tetrahedra (sorted, unique). On the boundary
-  // is read off the counts (the link of a cell is a triangulated sphere or disk, spec §6): a
-  // sphere of V vertices has F = 2V - 4 triangles (Euler, every edge in two); a disk with B >= 3
-  // boundary edges has F = 2V - 2 - B, never 2V - 4.
+  // Per cell: neighbours = the other corners of its tetrahedra (sorted, unique), in fixed
+  // chunks of cells into per-chunk lists. On the boundary is read off the counts (the link of a
+  // cell is a triangulated sphere or disk, spec §6): a sphere of V vertices has F = 2V - 4
+  // triangles (Euler, every edge in two); a disk with B >= 3 boundary edges has F = 2V - 2 - B,
+  // never 2V - 4.
+  const std::size_t chunks = chunk_count(n);
+  if (chunk_neighbours_.size() < chunks) chunk_neighbours_.resize(chunks);
+  chunk_max_valence_.assign(chunks, 0);
   a.row_start.resize(n + 1);
   a.row_start[0] = 0;
-  a.neighbour.clear();
-  a.on_boundary.assign(n, 0);
+  a.on_boundary.resize(n);
+  upper_.resize(n + 1);
+  upper_[0] = 0;
+  for_chunks(runner, chunks, [&](std::size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, n);
+    std::vector<std::int32_t>& out = chunk_neighbours_[chunk];
+    out.clear();
+    int max_valence = 0;
+    for (std::size_t i = r.begin; i < r.end; ++i) {
+      const std::size_t first = out.size();
+      for (std::int32_t e = tet_start[i]; e < tet_start[i + 1]; ++e) {
+        const auto& t = tets[static_cast<std::size_t>(cell_tets[static_cast<std::size_t>(e)] / 4)];
+        const int me = cell_tets[static_cast<std::size_t>(e)] % 4;
+        for (int j = 0; j < 4; ++j) {
+          if (j == me) continue;
+          // Insertion into the cell's short sorted list, skipping what it holds.
+          const std::int32_t v = t[static_cast<std::size_t>(j)];
+          std::size_t at = out.size();
+          while (at > first && out[at - 1] > v) --at;
+          if (at > first && out[at - 1] == v) continue;
+          out.insert(out.begin() + static_cast<std::ptrdiff_t>(at), v);
+        }
+      }
+      const auto valence = static_cast<std::int32_t>(out.size() - first);
+      max_valence = std::max(max_valence, static_cast<int>(valence));
+      a.row_start[i + 1] = valence;
+      upper_[i + 1] = static_cast<std::int32_t>(out.end() - std::upper_bound(out.begin() + static_cast<std::ptrdiff_t>(first),
+                                                                            out.end(), static_cast<std::int32_t>(i)));
+      a.on_boundary[i] = tet_start[i + 1] - tet_start[i] != 2 * valence - 4;
+    }
+    chunk_max_valence_[chunk] = max_valence;
+  });
   a.max_valence = 0;
+  for (int v : chunk_max_valence_) a.max_valence = std::max(a.max_valence, v);
   for (std::size_t i = 0; i < n; ++i) {
-    corners_.clear();
-    for (std::int32_t e = tet_start[i]; e < tet_start[i + 1]; ++e) {
-      const auto& t = tets[static_cast<std::size_t>(cell_tets[static_cast<std::size_t>(e)] / 4)];
-      const int me = cell_tets[static_cast<std::size_t>(e)] % 4;
-      for (int j = 0; j < 4; ++j)
-        if (j != me) corners_.push_back(t[static_cast<std::size_t>(j)]);
-    }
-    std::sort(corners_.begin(), corners_.end());
-    corners_.erase(std::unique(corners_.begin(), corners_.end()), corners_.end());
-    a.neighbour.insert(a.neighbour.end(), corners_.begin(), corners_.end());
-    a.row_start[i + 1] = static_cast<std::int32_t>(a.neighbour.size());
-    const auto valence = static_cast<std::int32_t>(corners_.size());
-    a.max_valence = std::max(a.max_valence, static_cast<int>(valence));
-    a.on_boundary[i] = tet_start[i + 1] - tet_start[i] != 2 * valence - 4;
+    a.row_start[i + 1] += a.row_start[i];
+    upper_[i + 1] += upper_[i];  // the first edge (i, j > i) of row i
   }
-  // Edges (a < b) in (a, b) order; cell_edges in the layout of row_start as 2·edge + side.
-  a.edges.clear();
+  // Edges (a < b) in (a, b) order; cell_edges in the layout of row_start as 2·edge + side:
+  // first each row's edges to later cells, then (they must exist) those to earlier ones.
+  a.neighbour.resize(static_cast<std::size_t>(a.row_start[n]));
   a.cell_edges.resize(a.neighbour.size());
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::int32_t e = a.row_start[i]; e < a.row_start[i + 1]; ++e) {
-      const std::int32_t j = a.neighbour[static_cast<std::size_t>(e)];
-      if (j <= static_cast<std::int32_t>(i)) continue;
-      a.cell_edges[static_cast<std::size_t>(e)] = static_cast<std::int32_t>(2 * a.edges.size());
-      a.edges.push_back({static_cast<std::int32_t>(i), j});
+  a.edges.resize(static_cast<std::size_t>(upper_[n]));
+  for_chunks(runner, chunks, [&](std::size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, n);
+    const std::vector<std::int32_t>& list = chunk_neighbours_[chunk];
+    std::copy(list.begin(), list.end(), a.neighbour.begin() + a.row_start[r.begin]);
+    for (std::size_t i = r.begin; i < r.end; ++i) {
+      std::int32_t edge = upper_[i];
+      for (std::int32_t e = a.row_start[i]; e < a.row_start[i + 1]; ++e) {
+        const std::int32_t j = a.neighbour[static_cast<std::size_t>(e)];
+        if (j <= static_cast<std::int32_t>(i)) continue;
+        a.cell_edges[static_cast<std::size_t>(e)] = 2 * edge;
+        a.edges[static_cast<std::size_t>(edge++)] = {static_cast<std::int32_t>(i), j};
+      }
     }
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::int32_t e = a.row_start[i]; e < a.row_start[i + 1]; ++e) {
-      const std::int32_t j = a.neighbour[static_cast<std::size_t>(e)];
-      if (j >= static_cast<std::int32_t>(i)) continue;
-      const auto b = a.neighbour.begin() + a.row_start[static_cast<std::size_t>(j)];
-      const auto end = a.neighbour.begin() + a.row_start[static_cast<std::size_t>(j) + 1];
-      const auto at = std::lower_bound(b, end, static_cast<std::int32_t>(i));
-      a.cell_edges[static_cast<std::size_t>(e)] = a.cell_edges[static_cast<std::size_t>(at - a.neighbour.begin())] + 1;
-    }
+  });
+  for_chunks(runner, chunks, [&](std::size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, n);
+    for (std::size_t i = r.begin; i < r.end; ++i)
+      for (std::int32_t e = a.row_start[i]; e < a.row_start[i + 1]; ++e) {
+        const std::int32_t j = a.neighbour[static_cast<std::size_t>(e)];
+        if (j >= static_cast<std::int32_t>(i)) break;  // sorted: the rest are later cells
+        const auto b = a.neighbour.begin() + a.row_start[static_cast<std::size_t>(j)];
+        const auto end = a.neighbour.begin() + a.row_start[static_cast<std::size_t>(j) + 1];
+        const auto at = std::lower_bound(b, end, static_cast<std::int32_t>(i));
+        a.cell_edges[static_cast<std::size_t>(e)] = a.cell_edges[static_cast<std::size_t>(at - a.neighbour.begin())] + 1;
+      }
+  });
   a.triangles.clear();
   a.opposite.clear();
   a.boundary_edges.clear();

@@ -12,6 +12,7 @@
 
 #include "complex/complex.h"
 #include "sim/adjacency.h"
+#include "sim/parallel.h"
 
 namespace sds {
 
@@ -22,11 +23,15 @@ struct Adjacency3 {
 
   // Rebuilds common (live, compact_of, row_start, neighbour, edges, cell_edges, on_boundary,
   // max_valence; the 2D-only triangles/opposite/boundary_edges emptied) and this from a 3D complex.
-  void build(const Complex& k, Adjacency& common);
+  // The per-cell passes run in fixed chunks on `runner` (nullptr: inline); the same arrays for
+  // any thread count.
+  void build(const Complex& k, Adjacency& common, ChunkRunner* runner = nullptr);
 
  private:
   std::vector<std::int32_t> fill_;                       // incidence cursors (scratch)
-  std::vector<std::int32_t> corners_;                    // one cell's star corners (scratch)
+  std::vector<std::vector<std::int32_t>> chunk_neighbours_;  // per cell chunk, its rows (scratch)
+  std::vector<int> chunk_max_valence_;
+  std::vector<std::int32_t> upper_;                      // per cell, its first edge (scratch)
 };
 
 }  // namespace sds

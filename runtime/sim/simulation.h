@@ -192,6 +192,7 @@ class Simulation {
   physics::Physics<3> physics3_;
   std::vector<double> cz_, cvz_, cfz_;
   std::vector<SimplexIndex> bad_tets_;
+  diffusion::OperatorScratch3 operator3_scratch_;  // update_operator_3d's per-tetrahedron weights
   // --- end 3D ---
 };
 

@@ -16,8 +16,13 @@ namespace {
 using Clock = std::chrono::steady_clock;
 }
 
+// The connectivity, and the diffusion operator's CSR (its weights are updated in place every
+// step from the positions).
 void Simulation::rebuild_adjacency_3d() {
-  adj3_.build(org_.complex, adj_);
+  adj3_.build(org_.complex, adj_, pool_.get());
+  operator_.cells = static_cast<int>(adj_.cells());
+  operator_.row_start.assign(adj_.row_start.begin(), adj_.row_start.end());
+  operator_.neighbour.assign(adj_.neighbour.begin(), adj_.neighbour.end());
   topology_changed_ = false;
 }
 
@@ -34,7 +39,8 @@ void Simulation::update_operator_3d() {
     cz_[i] = p[2];
   }
   const auto t0 = Clock::now();
-  operator_ = diffusion::build_operator_3d(cx_, cy_, cz_, adj3_.tets);
+  diffusion::update_operator_3d(cx_, cy_, cz_, adj3_.tets, adj3_.tet_start, adj3_.cell_tets, operator_,
+                                operator3_scratch_, pool_.get());
   diffusion_stats_.update_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
@@ -93,6 +99,9 @@ bool Simulation::stage_physics_3d() {
   if (rep.capped) return fail("physics", "the integrator needed more than its maximum number of sub-steps");
   if (genome_.collisions && n > 4) {
     collision::Mesh3 mesh{cx_, cy_, cz_, adj3_.tets};
+    mesh.nbr_offset = adj_.row_start;  // the other corners of each cell's tetrahedra, sorted
+    mesh.nbr_list = adj_.neighbour;
+    collider3_.runner = pool_.get();
     collision::resolve(collider3_, mesh, {cx_, cy_, cz_}, {cvx_, cvy_, cvz_}, cmass_);
   }
   for (std::size_t i = 0; i < n; ++i) {

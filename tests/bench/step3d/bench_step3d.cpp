@@ -2,7 +2,8 @@
 // (10^6 if asked) cells, without divisions (steady3d.genome) and with them (the e2e growth
 // genome), with the per-stage breakdown, physics sub-steps and diffusion iterations. Prints a
 // table and one JSON line. Not a test: nothing here asserts a time.
-// usage: sds_bench_step3d [SECONDS_PER_MEASUREMENT] [MAX_CELLS] [THREADS] [MIN_CELLS]
+// usage: sds_bench_step3d [SECONDS_PER_MEASUREMENT] [MAX_CELLS] [THREADS] [MIN_CELLS] [CASE]
+// CASE: run only the genomes whose name starts with it (steady3d, grow3d).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
   const int64_t max_cells = argc > 2 ? std::atoll(argv[2]) : 100000;
   const int threads = argc > 3 ? std::atoi(argv[3]) : 2;
   const int64_t min_cells = argc > 4 ? std::atoll(argv[4]) : 1000;
+  const std::string only = argc > 5 ? argv[5] : "";
   const std::string root = SDS_SOURCE_DIR;
   struct Case {
     const char* name;
@@ -48,6 +50,7 @@ int main(int argc, char** argv) {
   bool first = true;
   int failures = 0;
   for (const Case& c : cases) {
+    if (std::string(c.name).rfind(only, 0) != 0) continue;
     const Prepared p = bench::prepare(c.path, "bench3d");
     auto ck = jit->compile(p.kernel, &err);
     if (!ck) {

@@ -1,0 +1,105 @@
+#!/usr/bin/env python3
+"""std.phyllotaxis outcome: the mean divergence angle between successive primordia of
+examples/phyllotaxis.genome is within 5 degrees of the golden angle (137.5), measured from
+the run's own last .vtu frame.
+
+Which cells became primordia, and when, is read from the latching state `shoot.onset`
+(the time a cell became a primordium, -1 for the meristem). A primordium is the cells
+that started within WINDOW time units of its first cell and lie within REACH mean edge
+lengths of one of its cells (through the run's own simplices' edge lengths); primordia are
+ordered by their first cell's onset, and each one's azimuth about the shoot axis (z) is
+that of its first cells (those with the earliest onset). Divergence = the angle between
+successive azimuths folded into [0, 180]. The first SKIP divergences (the founder and the
+start of the spiral near the pole) are left out of the mean.
+
+Checked always (the mechanism): the founder is one primordium at time 0 on the +x side;
+every primordium's first cells started in the generative ring (their z within the ring's
+band at their onset, the ring's height read from the frames' field shoot.ring); primordia
+keep starting as the ring rises (at least MIN_PRIMORDIA). With --outcome also (the issue's
+promise, not yet met): they start one at a time (no two within WINDOW) and the mean
+divergence is within 5 degrees of 137.5.
+Usage: test_phyllotaxis.py SDSC OUT_DIR [--outcome]"""
+import math, os, sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import sdsrun  # noqa: E402
+
+GOLDEN = 180.0 * (3.0 - math.sqrt(5.0))  # 137.508 degrees
+WINDOW = 1.0        # time units: cells starting this close together can be one primordium
+REACH = 2.5         # mean edge lengths: ... and must be this close to one of its cells
+SKIP = 2
+MIN_PRIMORDIA = 8
+BAND = 2 * 1.2     # examples/phyllotaxis.genome: initiation within 2 widths below the ring
+
+
+def mean_edge(f):
+    total, count = 0.0, 0
+    for i, nbrs in enumerate(f.neighbours()):
+        for j in nbrs:
+            if j > i:
+                total += math.dist((f.x[i], f.y[i], f.z[i]), (f.x[j], f.y[j], f.z[j]))
+                count += 1
+    return total / count
+
+
+def primordia(f, onset_name):
+    """Primordia as dicts: start (time), cells, azimuth (degrees) and z of the first cells."""
+    onset = f[onset_name]
+    reach = REACH * mean_edge(f)
+    pos = lambda i: (f.x[i], f.y[i], f.z[i])  # noqa: E731
+    groups = []
+    for t, i in sorted((onset[i], i) for i in range(f.n) if onset[i] >= 0):
+        home = None
+        for g in reversed(groups):
+            if t - g["start"] > WINDOW + 1e-9:
+                continue
+            if any(math.dist(pos(i), pos(j)) <= reach for j in g["cells"]):
+                home = g
+                break
+        if home is None:
+            home = {"start": t, "cells": []}
+            groups.append(home)
+        home["cells"].append(i)
+    for g in groups:
+        first = [i for i in g["cells"] if onset[i] <= g["start"] + 1e-9]
+        g["azimuth"] = math.degrees(math.atan2(sum(f.y[i] for i in first), sum(f.x[i] for i in first)))
+        g["z"] = sum(f.z[i] for i in first) / len(first)
+    return groups
+
+
+def divergence(a, b):
+    return abs((b - a + 180.0) % 360.0 - 180.0)
+
+
+def main():
+    sdsc, out = os.path.abspath(sys.argv[1]), sys.argv[2]
+    outcome = "--outcome" in sys.argv[3:]
+    genome = os.path.join(HERE, "..", "..", "examples", "phyllotaxis.genome")
+    f, wall = sdsrun.run(sdsc, genome, out, "--every", "100000", "--format", "vtu")
+    f0 = sdsrun.Frame(os.path.join(out, "frames", "step_000000.vtu"))
+    ring0, ring1 = f0["field.shoot.ring"][0], f["field.shoot.ring"][0]
+    rise = (ring1 - ring0) / (f.time - f0.time)
+    groups = primordia(f, "shoot.onset")
+    for k, g in enumerate(groups):
+        d = divergence(groups[k - 1]["azimuth"], g["azimuth"]) if k else float("nan")
+        print("primordium %2d: start %6.2f, %2d cells, z %6.2f (ring %6.2f), azimuth %7.1f, divergence %6.1f"
+              % (k, g["start"], len(g["cells"]), g["z"], ring0 + rise * g["start"], g["azimuth"], d))
+    sdsrun.check(len(groups) > 0 and groups[0]["start"] == 0 and abs(groups[0]["azimuth"]) < 45,
+                 "the founder starts at time 0 on the +x side")
+    sdsrun.check(len(groups) >= MIN_PRIMORDIA, "%d primordia (%.1f s), at least %d" % (len(groups), wall, MIN_PRIMORDIA))
+    off = max(max(g["z"] - (ring0 + rise * g["start"]), (ring0 + rise * g["start"] - BAND) - g["z"]) for g in groups)
+    sdsrun.check(off <= 0.05, "every primordium started in the generative ring (worst %.2f outside its band)" % max(off, 0))
+    gaps = [b["start"] - a["start"] for a, b in zip(groups, groups[1:])]
+    ds = [divergence(a["azimuth"], b["azimuth"]) for a, b in zip(groups, groups[1:])][SKIP:]
+    mean = sum(ds) / len(ds)
+    print("measured: mean divergence %.1f degrees over %d primordia (golden angle %.1f); shortest gap between "
+          "starts %.2f time units" % (mean, len(ds), GOLDEN, min(gaps)))
+    if outcome:
+        sdsrun.check(min(gaps) > WINDOW, "primordia start one at a time (shortest gap %.2f time units)" % min(gaps))
+        sdsrun.check(abs(mean - GOLDEN) < 5, "mean divergence %.1f degrees over %d primordia (golden angle %.1f)"
+                     % (mean, len(ds), GOLDEN))
+
+
+if __name__ == "__main__":
+    main()

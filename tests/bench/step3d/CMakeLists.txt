@@ -3,3 +3,7 @@ add_executable(sds_bench_step3d bench_step3d.cpp)
 set_target_properties(sds_bench_step3d PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/..)
 target_link_libraries(sds_bench_step3d PRIVATE sds_app)
 target_compile_definitions(sds_bench_step3d PRIVATE SDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Per-pass timings of the 3D step's connectivity and geometry passes: sds_bench_stages3d [CELLS] [REPEATS] [THREADS].
+add_executable(sds_bench_stages3d bench_stages3d.cpp)
+set_target_properties(sds_bench_stages3d PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/..)
+target_link_libraries(sds_bench_stages3d PRIVATE sds_sim)

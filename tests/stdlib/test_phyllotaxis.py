@@ -15,7 +15,8 @@ start of the spiral near the pole) are left out of the mean.
 Checked always (the mechanism): the founder is one primordium at time 0 on the +x side;
 every primordium's first cells started in the generative ring (their z within the ring's
 band at their onset, the ring's height read from the frames' field shoot.ring); primordia
-keep starting as the ring rises (at least MIN_PRIMORDIA). With --outcome also (the issue's
+keep starting as the ring rises (at least MIN_PRIMORDIA, in at least MIN_EVENTS
+separate initiation events, the last after 70% of the run). With --outcome also (the issue's
 promise, not yet met): they start one at a time (no two within WINDOW) and the mean
 divergence is within 5 degrees of 137.5.
 Usage: test_phyllotaxis.py SDSC OUT_DIR [--outcome]"""
@@ -30,6 +31,7 @@ WINDOW = 1.0        # time units: cells starting this close together can be one 
 REACH = 2.5         # mean edge lengths: ... and must be this close to one of its cells
 SKIP = 2
 MIN_PRIMORDIA = 8
+MIN_EVENTS = 6     # ... starting at separate times (the whole ring starting at once is one event)
 BAND = 2 * 1.2     # examples/phyllotaxis.genome: initiation within 2 widths below the ring
 
 
@@ -91,6 +93,10 @@ def main():
     off = max(max(g["z"] - (ring0 + rise * g["start"]), (ring0 + rise * g["start"] - BAND) - g["z"]) for g in groups)
     sdsrun.check(off <= 0.05, "every primordium started in the generative ring (worst %.2f outside its band)" % max(off, 0))
     gaps = [b["start"] - a["start"] for a, b in zip(groups, groups[1:])]
+    events = 1 + sum(1 for g in gaps if g > WINDOW)
+    sdsrun.check(events >= MIN_EVENTS and groups[-1]["start"] > 0.7 * f.time,
+                 "primordia start in %d separate events up to time %.1f of %.1f (at least %d, the last after 70%%)"
+                 % (events, groups[-1]["start"], f.time, MIN_EVENTS))
     ds = [divergence(a["azimuth"], b["azimuth"]) for a, b in zip(groups, groups[1:])][SKIP:]
     mean = sum(ds) / len(ds)
     print("measured: mean divergence %.1f degrees over %d primordia (golden angle %.1f); shortest gap between "

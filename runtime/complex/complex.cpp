@@ -87,6 +87,56 @@ void Complex::remove_simplex(SimplexIndex s) {
   --simplex_count_;
 }
 
+void Complex::replace_simplices(const SimplexIndex* removed, std::size_t nr, const Simplex* added, std::size_t na,
+                                SimplexIndex* slots_out) {
+  // Removal: the cells of the removed simplices lose them (one order-keeping pass per cell
+  // instead of a search per simplex), the slots go to the free list in order.
+  touched_.clear();
+  gone_.clear();
+  for (std::size_t i = 0; i < nr; ++i) {
+    const SimplexIndex s = removed[i];
+    if (!simplex_alive(s)) continue;  // as remove_simplex: a dead (or repeated) slot is skipped
+    for (int k = 0; k < simplex_size(); ++k)
+      if (simplex_[s][k] < incidence_.size()) touched_.push_back(simplex_[s][k]);
+    simplex_[s].fill(kNone);
+    free_simplices_.push_back(s);
+    gone_.push_back(s);
+    --simplex_count_;
+  }
+  std::sort(touched_.begin(), touched_.end());
+  touched_.erase(std::unique(touched_.begin(), touched_.end()), touched_.end());
+  for (CellIndex c : touched_) {
+    auto& inc = incidence_[c];
+    inc.erase(std::remove_if(inc.begin(), inc.end(),
+                             [&](SimplexIndex s) { return std::find(gone_.begin(), gone_.end(), s) != gone_.end(); }),
+              inc.end());
+  }
+  // Addition: a new slot is in no incidence list (dead slots never are), so only a cell repeated
+  // within the simplex itself can be a duplicate.
+  for (std::size_t i = 0; i < na; ++i) {
+    SimplexIndex s;
+    if (!free_simplices_.empty()) {
+      s = free_simplices_.back();
+      free_simplices_.pop_back();
+    } else {
+      s = SimplexIndex(simplex_.size());
+      simplex_.emplace_back();
+    }
+    Simplex t;
+    t.fill(kNone);
+    for (int k = 0; k < simplex_size(); ++k) t[k] = added[i][k];
+    simplex_[s] = t;
+    for (int k = 0; k < simplex_size(); ++k) {
+      const CellIndex c = t[k];
+      bool repeated = false;
+      for (int j = 0; j < k; ++j) repeated |= t[j] == c;
+      if (c < incidence_.size() && !repeated) incidence_[c].push_back(s);
+    }
+    ++simplex_count_;
+    if (slots_out) slots_out[i] = s;
+  }
+}
+
 std::vector<SimplexIndex> Complex::simplices() const {
   std::vector<SimplexIndex> out;
   out.reserve(simplex_count_);

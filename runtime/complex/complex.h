@@ -61,6 +61,12 @@ class Complex {
   SimplexIndex add_simplex(const Simplex& s);  // raw: no checks (tests build broken complexes)
   SimplexIndex add_triangle(CellIndex a, CellIndex b, CellIndex c) { return add_simplex({a, b, c, kNone}); }
   void remove_simplex(SimplexIndex s);
+  // The same as remove_simplex() on each of removed[0..nr) in order and then add_simplex() on
+  // each of added[0..na) in order (same slots, same incidence order), in time linear in the
+  // stars involved instead of a search per cell per simplex: the hot path of division. The new
+  // slots go to slots_out (na entries) if it is not null. Raw, like the two it replaces.
+  void replace_simplices(const SimplexIndex* removed, std::size_t nr, const Simplex* added, std::size_t na,
+                         SimplexIndex* slots_out = nullptr);
   bool simplex_alive(SimplexIndex s) const { return s < simplex_.size() && simplex_[s][0] != kNone; }
   const Simplex& simplex(SimplexIndex s) const { return simplex_[s]; }
   std::size_t simplex_slots() const { return simplex_.size(); }
@@ -120,6 +126,8 @@ class Complex {
   std::vector<Simplex> simplex_;
   std::vector<SimplexIndex> free_simplices_;
   std::size_t simplex_count_ = 0;
+  std::vector<CellIndex> touched_;  // replace_simplices scratch: cells of the removed simplices
+  std::vector<SimplexIndex> gone_;  // replace_simplices scratch: the removed slots
 };
 
 // What a set of oriented triangles is, as a surface: a triangulated sphere (closed), a disk

@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 namespace sds::topo3d {
 namespace {
@@ -31,17 +33,22 @@ struct LinkTri {
 
 struct Scratch {
   std::vector<LinkTri> tris;
-  struct Edge {
-    CellIndex lo, hi;
-    int tri, j;
-  };
-  std::vector<Edge> edges;
-  std::vector<CellIndex> verts;  // the link's cells, sorted (local vertex ids by position)
+  std::vector<CellIndex> verts;  // the link's cells, in first-use order (local vertex ids by position)
+  // Local vertex id of a cell: lid[c], valid while mark[c] == epoch (one epoch per link built).
+  std::vector<std::uint32_t> mark, lid;
+  std::uint32_t epoch = 0;
+  std::vector<int> edge_use;     // per local edge (lo, hi), lo * V + hi: first use 3*tri+j, -1 none, -2 two
   std::vector<int> vin;          // per local vertex: F triangles using it
   std::vector<char> in_f;
   std::vector<int> order;  // the greedy growth order of F
+  std::vector<char> in_g, in_front;  // growth: in F so far; in the front (next to F, not in it)
+  std::vector<int> front;
+  Mode grow_mode = Mode::Internal;
+  bool grow_stuck = false;  // no triangle can join F any more
   std::vector<Tri> fore_link, aft_link;
   std::vector<Simplex> plan;
+  std::vector<SimplexIndex> removed;  // realise: the mother's star
+  std::vector<Simplex> added;         // realise: the daughters' stars
   bool boundary = false;  // the link has boundary edges: c is on the organism's boundary
 };
 
@@ -50,16 +57,14 @@ Scratch& scratch() {
   return s;
 }
 
-int local(const Scratch& w, CellIndex c) {
-  return int(std::lower_bound(w.verts.begin(), w.verts.end(), c) - w.verts.begin());
-}
-
-// The mother's link with triangle adjacency; false if an edge of it is in 3+ triangles.
+// The mother's link with triangle adjacency; false if an edge of it is in 3+ triangles. Linear
+// in the star: local vertex ids through per-cell marks, link edges matched in a V x V table.
 bool build_link(const Complex& k, CellIndex c, Scratch& w) {
   w.tris.clear();
-  w.edges.clear();
   w.verts.clear();
   w.boundary = false;
+  if (w.mark.size() < k.cell_slots()) w.mark.resize(k.cell_slots(), 0), w.lid.resize(k.cell_slots(), 0);
+  if (++w.epoch == 0) std::fill(w.mark.begin(), w.mark.end(), 0), w.epoch = 1;
   for (SimplexIndex s : k.incident(c)) {
     LinkTri t;
     t.v = detail::opposite_face(k.simplex(s), c);
@@ -67,31 +72,31 @@ bool build_link(const Complex& k, CellIndex c, Scratch& w) {
     t.nb[0] = t.nb[1] = t.nb[2] = -1;
     t.score = 0;
     for (int j = 0; j < 3; ++j) {
-      CellIndex a = t.v[j], b = t.v[(j + 1) % 3];
-      w.edges.push_back({std::min(a, b), std::max(a, b), int(w.tris.size()), j});
-      w.verts.push_back(a);
+      const CellIndex x = t.v[j];
+      if (w.mark[x] != w.epoch) w.mark[x] = w.epoch, w.lid[x] = std::uint32_t(w.verts.size()), w.verts.push_back(x);
+      t.lv[j] = int(w.lid[x]);
     }
     w.tris.push_back(t);
   }
   if (w.tris.empty()) return false;
-  std::sort(w.verts.begin(), w.verts.end());
-  w.verts.erase(std::unique(w.verts.begin(), w.verts.end()), w.verts.end());
-  for (LinkTri& t : w.tris)
-    for (int j = 0; j < 3; ++j) t.lv[j] = local(w, t.v[j]);
-  std::sort(w.edges.begin(), w.edges.end(), [](const Scratch::Edge& x, const Scratch::Edge& y) {
-    return x.lo != y.lo ? x.lo < y.lo : x.hi != y.hi ? x.hi < y.hi : x.tri < y.tri;
-  });
-  for (std::size_t i = 0, j; i < w.edges.size(); i = j) {
-    for (j = i + 1; j < w.edges.size() && w.edges[j].lo == w.edges[i].lo && w.edges[j].hi == w.edges[i].hi; ++j) {
+  const std::size_t nv = w.verts.size();
+  w.edge_use.assign(nv * nv, -1);
+  for (int i = 0; i < int(w.tris.size()); ++i)
+    for (int j = 0; j < 3; ++j) {
+      LinkTri& t = w.tris[i];
+      const int a = t.lv[j], b = t.lv[(j + 1) % 3];
+      int& use = w.edge_use[std::size_t(std::min(a, b)) * nv + std::size_t(std::max(a, b))];
+      if (use == -2) return false;  // a third triangle on this edge
+      if (use == -1) {
+        use = 3 * i + j;
+        continue;
+      }
+      LinkTri& o = w.tris[use / 3];
+      o.nb[use % 3] = i;
+      t.nb[j] = use / 3;
+      use = -2;
     }
-    if (j - i > 2) return false;
-    if (j - i == 1) w.boundary = true;
-    if (j - i == 2) {
-      const auto &e = w.edges[i], &f = w.edges[i + 1];
-      w.tris[e.tri].nb[e.j] = f.tri;
-      w.tris[f.tri].nb[f.j] = e.tri;
-    }
-  }
+  for (const LinkTri& t : w.tris) w.boundary |= t.nb[0] < 0 || t.nb[1] < 0 || t.nb[2] < 0;
   return true;
 }
 
@@ -122,41 +127,66 @@ Eigen::Vector3d link_boundary_normal(const Complex& k, CellIndex c, const Scratc
 
 // Grows F greedily from the triangle furthest along the direction, keeping it a disk, and
 // records the order (a prefix of it is F for each size). Away: F avoids the link's boundary.
-void grow(Scratch& w, Mode mode) {
+// Lazily: grow_start() places the seed, grow_to(f) extends the order to f triangles (or as far
+// as it goes); the order does not depend on where it is stopped. Each step picks, among the
+// triangles next to F (the front), the one of highest score (the lowest index on a tie).
+bool grow_allowed(const Scratch& w, int t) {
+  if (w.grow_mode != Mode::Away) return true;
+  const LinkTri& x = w.tris[t];
+  return x.nb[0] >= 0 && x.nb[1] >= 0 && x.nb[2] >= 0;
+}
+
+void grow_add(Scratch& w, int t) {
+  w.in_g[t] = 1;
+  for (int lv : w.tris[t].lv) ++w.vin[lv];
+  w.order.push_back(t);
+  for (int o : w.tris[t].nb)
+    if (o >= 0 && !w.in_g[o] && !w.in_front[o] && grow_allowed(w, o)) w.in_front[o] = 1, w.front.push_back(o);
+}
+
+void grow_start(Scratch& w, Mode mode) {
   const int n = int(w.tris.size());
-  w.in_f.assign(n, 0);
+  w.grow_mode = mode;
+  w.in_g.assign(n, 0);
+  w.in_front.assign(n, 0);
+  w.front.clear();
   w.vin.assign(w.verts.size(), 0);
   w.order.clear();
-  auto allowed = [&](int t) {
-    if (mode != Mode::Away) return true;
-    const LinkTri& x = w.tris[t];
-    return x.nb[0] >= 0 && x.nb[1] >= 0 && x.nb[2] >= 0;
-  };
-  auto add = [&](int t) {
-    w.in_f[t] = 1;
-    for (int lv : w.tris[t].lv) ++w.vin[lv];
-    w.order.push_back(t);
-  };
+  w.grow_stuck = false;
   int seed = -1;
   for (int t = 0; t < n; ++t)
-    if (allowed(t) && (seed < 0 || w.tris[t].score > w.tris[seed].score)) seed = t;
-  if (seed < 0) return;
-  add(seed);
-  while (int(w.order.size()) < n - 1) {
+    if (grow_allowed(w, t) && (seed < 0 || w.tris[t].score > w.tris[seed].score)) seed = t;
+  if (seed < 0) {
+    w.grow_stuck = true;
+    return;
+  }
+  grow_add(w, seed);
+}
+
+void grow_to(Scratch& w, int f) {
+  const int n = int(w.tris.size());
+  while (!w.grow_stuck && int(w.order.size()) < std::min(f, n - 1)) {
     int best = -1;
-    for (int t = 0; t < n; ++t) {
-      if (w.in_f[t] || !allowed(t)) continue;
+    std::size_t best_at = 0;
+    for (std::size_t i = 0; i < w.front.size(); ++i) {
+      const int t = w.front[i];
       const LinkTri& x = w.tris[t];
       int shared = 0, edge = -1;
       for (int j = 0; j < 3; ++j)
-        if (x.nb[j] >= 0 && w.in_f[x.nb[j]]) ++shared, edge = j;
-      if (shared == 0 || shared == 3) continue;
+        if (x.nb[j] >= 0 && w.in_g[x.nb[j]]) ++shared, edge = j;
+      if (shared == 3) continue;
       // One shared edge: the opposite corner must be new to F, or F would pinch there.
       if (shared == 1 && w.vin[x.lv[(edge + 2) % 3]] > 0) continue;
-      if (best < 0 || x.score > w.tris[best].score) best = t;
+      if (best < 0 || x.score > w.tris[best].score || (x.score == w.tris[best].score && t < best)) best = t, best_at = i;
     }
-    if (best < 0) break;
-    add(best);
+    if (best < 0) {
+      w.grow_stuck = true;
+      break;
+    }
+    w.front[best_at] = w.front.back();
+    w.front.pop_back();
+    w.in_front[best] = 0;
+    grow_add(w, best);
   }
 }
 
@@ -219,18 +249,22 @@ Division realise(Complex& k, CellIndex c, Scratch& w, const Eigen::Vector3d& dir
       ok = well_shaped(at(t[0]), at(t[1]), at(t[2]), at(t[3]));
     }
     if (!ok) continue;
-    for (const LinkTri& x : w.tris) k.remove_simplex(x.tet);
+    // Remove the star, then add the daughters' stars (one batch: see Complex::replace_simplices).
     const CellIndex fore = k.add_cell(pf.data(), r_daughter);
     Eigen::Map<Eigen::Vector3d>(k.position_data(c)) = pa;
     k.set_radius(c, r_daughter);
+    w.removed.clear();
+    w.added.clear();
     for (int t = 0; t < n; ++t) {
       const LinkTri& x = w.tris[t];
-      k.add_simplex({w.in_f[t] ? fore : c, x.v[0], x.v[1], x.v[2]});
+      w.removed.push_back(x.tet);
+      w.added.push_back({w.in_f[t] ? fore : c, x.v[0], x.v[1], x.v[2]});
     }
     for (Simplex t : w.plan) {
       for (CellIndex& x : t) x = x == kFore ? fore : x == kAft ? c : x;
-      k.add_simplex(t);
+      w.added.push_back(t);
     }
+    k.replace_simplices(w.removed.data(), w.removed.size(), w.added.data(), w.added.size());
     detail::heavy_validate(k, "divide");
     return {true, fore, c};
   }
@@ -242,20 +276,22 @@ Division divide_with(Complex& k, CellIndex c, Scratch& w, const Eigen::Vector3d&
   if (!(direction.squaredNorm() > 0) || !std::isfinite(direction.squaredNorm())) return {};
   const Eigen::Vector3d dir = direction.normalized();
   score_link(k, c, dir, w);
-  grow(w, mode);
+  grow_start(w, mode);
   const int n = int(w.tris.size());
-  const int grown = int(w.order.size());
   // Sizes of F by balance: n/2 first, then alternately smaller and larger.
   for (int delta = 0; delta < n; ++delta) {
     const int sizes[2] = {n / 2 - delta, (n + 1) / 2 + delta};
     for (int i = 0; i < 2; ++i) {
       const int f = sizes[i];
-      if (f < 1 || f > grown || (i == 1 && f == sizes[0])) continue;
+      if (f < 1 || (i == 1 && f == sizes[0])) continue;
+      grow_to(w, f);
+      if (f > int(w.order.size())) continue;
       if (!plan_split(w, f, mode)) continue;
       Division d = realise(k, c, w, dir);
       if (d.ok) return d;
     }
-    if (n / 2 - delta < 1 && (n + 1) / 2 + delta > grown) break;
+    grow_to(w, (n + 1) / 2 + delta);
+    if (n / 2 - delta < 1 && (n + 1) / 2 + delta > int(w.order.size())) break;
   }
   return {};
 }

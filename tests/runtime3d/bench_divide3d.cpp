@@ -31,7 +31,25 @@ struct Row {
   long divisions, failed;
   double seconds, cpu_seconds;  // wall (best of the repeats) and this thread's CPU time
   double quality_cpu_seconds;   // one improve_quality() call on the divided complex (CPU)
+  std::uint64_t hash;           // of the divided complex (before improve_quality): same hash, same divisions
 };
+
+// FNV-1a over the live tetrahedra and the cells' positions and radii (slot order).
+std::uint64_t state_hash(const Complex& k) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const void* p, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ static_cast<const unsigned char*>(p)[i]) * 1099511628211ull;
+  };
+  for (SimplexIndex s = 0; s < k.simplex_slots(); ++s)
+    if (k.simplex_alive(s)) mix(k.simplex(s).data(), 4 * sizeof(CellIndex));
+  for (CellIndex c = 0; c < k.cell_slots(); ++c)
+    if (k.alive(c)) {
+      double r = k.radius(c);
+      mix(k.position_data(c), 3 * sizeof(double));
+      mix(&r, sizeof r);
+    }
+  return h;
+}
 
 double thread_cpu_seconds() {
   timespec t;
@@ -50,7 +68,7 @@ Row bench(int cells, long divisions, int repeats) {
   who.resize(std::min<std::size_t>(who.size(), std::size_t(divisions)));
   std::vector<Eigen::Vector3d> dirs(who.size());
   for (auto& d : dirs) d = Eigen::Vector3d(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
-  Row row{int(embryo.cell_count()), long(who.size()), 0, INFINITY, INFINITY, INFINITY};
+  Row row{int(embryo.cell_count()), long(who.size()), 0, INFINITY, INFINITY, INFINITY, 0};
   for (int rep = 0; rep < repeats; ++rep) {
     Complex k = embryo;
     long failed = 0;
@@ -61,6 +79,7 @@ Row bench(int cells, long divisions, int repeats) {
     double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (s < row.seconds) row.seconds = s, row.failed = failed;
     row.cpu_seconds = std::min(row.cpu_seconds, cpu);
+    if (rep == 0) row.hash = state_hash(k);
     // The mesh stage's quality pass on the grown complex (what a 3D step pays per step).
     double q0 = thread_cpu_seconds();
     topo3d::improve_quality(k);
@@ -77,16 +96,17 @@ int main(int argc, char** argv) {
   int repeats = argc > 2 ? std::stoi(argv[2]) : 5;
   int largest = argc > 3 ? std::stoi(argv[3]) : 100000;
   // The machine may be shared: CPU time of this thread is the steadier measure.
-  std::printf("%12s %10s %8s %10s %14s %10s %18s %16s\n", "start cells", "divisions", "failed", "seconds", "divisions/s",
-              "cpu s", "divisions/cpu-s", "quality cpu ms");
+  std::printf("%12s %10s %8s %10s %14s %10s %18s %16s %18s\n", "start cells", "divisions", "failed", "seconds", "divisions/s",
+              "cpu s", "divisions/cpu-s", "quality cpu ms", "state hash");
   std::string json = "{\"bench\":\"divide3d\",\"rows\":[";
   bool first = true;
   for (int cells : {1000, 10000, 100000}) {
     if (cells > largest) break;
     Row r = bench(cells, divisions, repeats);
     double rate = (r.divisions - r.failed) / r.seconds, cpu_rate = (r.divisions - r.failed) / r.cpu_seconds;
-    std::printf("%12d %10ld %8ld %10.4f %14.0f %10.4f %18.0f %16.2f\n", r.start_cells, r.divisions, r.failed, r.seconds,
-                rate, r.cpu_seconds, cpu_rate, 1e3 * r.quality_cpu_seconds);
+    std::printf("%12d %10ld %8ld %10.4f %14.0f %10.4f %18.0f %16.2f %018llx\n", r.start_cells, r.divisions, r.failed,
+                r.seconds, rate, r.cpu_seconds, cpu_rate, 1e3 * r.quality_cpu_seconds,
+                static_cast<unsigned long long>(r.hash));
     char buf[384];
     std::snprintf(buf, sizeof buf,
                   "%s{\"start_cells\":%d,\"divisions\":%ld,\"failed\":%ld,\"seconds\":%.6f,\"per_second\":%.0f,"

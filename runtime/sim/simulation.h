@@ -193,6 +193,7 @@ class Simulation {
   std::vector<double> cz_, cvz_, cfz_;
   std::vector<SimplexIndex> bad_tets_;
   diffusion::OperatorScratch3 operator3_scratch_;  // update_operator_3d's per-tetrahedron weights
+  std::vector<uint8_t> chunk_flags_;                // stage_mesh_3d: chunks holding an inverted tetrahedron
   // --- end 3D ---
 };
 

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "sim/parallel.h"
 #include "sim/simulation.h"
 #include "topology/topology2d.h"
 #include "topology3d/topology3d.h"
@@ -126,10 +127,23 @@ bool Simulation::stage_physics_3d() {
 bool Simulation::stage_mesh_3d() {
   Complex& k = org_.complex;
   std::vector<SimplexIndex>& bad = bad_tets_;
+  // In slot order, from fixed chunks of slots (rarely any: one flag per chunk, then the list).
+  std::vector<std::uint8_t>& chunk_bad = chunk_flags_;
   auto find_inverted = [&] {
     bad.clear();
-    for (SimplexIndex s = 0; s < k.simplex_slots(); ++s)
-      if (k.simplex_alive(s) && !(k.signed_volume(s) > 0)) bad.push_back(s);
+    const std::size_t slots = k.simplex_slots(), chunks = chunk_count(slots);
+    chunk_bad.assign(chunks, 0);
+    for_chunks(pool_.get(), chunks, [&](std::size_t c) {
+      const ChunkRange r = chunk_range(c, slots);
+      for (std::size_t s = r.begin; s < r.end && !chunk_bad[c]; ++s)
+        chunk_bad[c] = k.simplex_alive(SimplexIndex(s)) && !(k.signed_volume(SimplexIndex(s)) > 0);
+    });
+    for (std::size_t c = 0; c < chunks; ++c) {
+      if (!chunk_bad[c]) continue;
+      const ChunkRange r = chunk_range(c, slots);
+      for (std::size_t s = r.begin; s < r.end; ++s)
+        if (k.simplex_alive(SimplexIndex(s)) && !(k.signed_volume(SimplexIndex(s)) > 0)) bad.push_back(SimplexIndex(s));
+    }
   };
   find_inverted();
   if (!bad.empty()) {
@@ -155,7 +169,10 @@ bool Simulation::stage_mesh_3d() {
   if (!bad.empty())
     return fail("mesh", "a tetrahedron is inverted (signed volume " + std::to_string(k.signed_volume(bad[0])) +
                             ") and mesh maintenance could not repair it", k.simplex(bad[0])[0]);
-  const topo3d::QualityStats q = topo3d::improve_quality(k);
+  topo3d::QualityOptions quality;
+  quality.runner = pool_.get();
+  quality.summary = false;  // the step only needs to know whether it flipped
+  const topo3d::QualityStats q = topo3d::improve_quality(k, quality);
   if (q.flips > 0) topology_changed_ = true;
   return true;
 }

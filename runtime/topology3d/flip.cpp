@@ -346,13 +346,32 @@ QualityStats improve_quality(Complex& k, const QualityOptions& o) {
     detail::heavy_validate(k, "flip");
     ++st.flips;
   };
+  // The poor tetrahedra in slot order, scanned in fixed chunks of slots.
+  thread_local std::vector<std::vector<SimplexIndex>> chunk_poor;
+  thread_local std::vector<double> chunk_worst;
+  const std::size_t slots = k.simplex_slots(), chunks = chunk_count(slots);
+  if (chunk_poor.size() < chunks) chunk_poor.resize(chunks);
+  chunk_worst.assign(chunks, 1.0);
+  std::vector<std::vector<SimplexIndex>>& lists = chunk_poor;
+  std::vector<double>& worsts = chunk_worst;
+  for_chunks(o.runner, chunks, [&](std::size_t c) {
+    const ChunkRange r = chunk_range(c, slots);
+    std::vector<SimplexIndex>& list = lists[c];
+    list.clear();
+    double w = 1;
+    for (std::size_t s = r.begin; s < r.end; ++s) {
+      if (!k.simplex_alive(SimplexIndex(s))) continue;
+      const double d = min_normal_dot(k, SimplexIndex(s));
+      w = std::min(w, d);
+      if (d < poor_dot) list.push_back(SimplexIndex(s));
+    }
+    worsts[c] = w;
+  });
   poor.clear();
   double worst = 1;
-  for (SimplexIndex s = 0; s < k.simplex_slots(); ++s) {
-    if (!k.simplex_alive(s)) continue;
-    double d = min_normal_dot(k, s);
-    worst = std::min(worst, d);
-    if (d < poor_dot) poor.push_back(s);
+  for (std::size_t c = 0; c < chunks; ++c) {
+    poor.insert(poor.end(), lists[c].begin(), lists[c].end());
+    worst = std::min(worst, worsts[c]);
   }
   int remaining = int(poor.size());
   for (int pass = 0; pass < o.max_passes && (pass == 0 || !poor.empty()); ++pass) {
@@ -390,7 +409,7 @@ QualityStats improve_quality(Complex& k, const QualityOptions& o) {
       if (k.simplex_alive(s) && min_normal_dot(k, s) < poor_dot) poor.push_back(s);
   }
   // Final summary: one more scan (dot products only).
-  if (st.flips > 0) {
+  if (st.flips > 0 && o.summary) {
     worst = 1;
     remaining = 0;
     for (SimplexIndex s = 0; s < k.simplex_slots(); ++s) {
@@ -402,7 +421,7 @@ QualityStats improve_quality(Complex& k, const QualityOptions& o) {
   }
   st.below_threshold = remaining;
   st.min_dihedral_deg = angle_of_dot(worst) * 180 / M_PI;
-  for (CellIndex c = 0; c < k.cell_slots(); ++c)
+  for (CellIndex c = 0; o.summary && c < k.cell_slots(); ++c)
     if (k.alive(c)) st.max_valence = std::max(st.max_valence, int(k.incident(c).size()) / 2 + 2);
   return st;
 }

@@ -5,6 +5,7 @@
 #pragma once
 
 #include "complex/complex.h"
+#include "sim/parallel.h"
 
 #include <Eigen/Core>
 
@@ -130,6 +131,11 @@ struct QualityOptions {
   double min_dihedral_deg = 18.0;  // tetrahedra below this are improved by flips
   int max_valence = 24;            // cells above this lose edges by 3-2 flips that keep quality
   int max_passes = 4;
+  // Threads for the scan of every tetrahedron (fixed chunks: the same flips for any count).
+  ChunkRunner* runner = nullptr;
+  // false: skip the closing summary (another scan of every tetrahedron and cell); the returned
+  // below_threshold and min_dihedral_deg are then those before the flips, max_valence 0.
+  bool summary = true;
 };
 struct QualityStats {
   int flips = 0;

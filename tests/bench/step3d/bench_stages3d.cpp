@@ -85,7 +85,10 @@ int main(int argc, char** argv) {
       for (SimplexIndex s = 0; s < k.simplex_slots(); ++s) inverted += k.simplex_alive(s) && !(k.signed_volume(s) > 0);
     });
     Complex copy = k;
-    measure("improve_quality (settled)", repeats, [&] { topo3d::improve_quality(copy); });
+    topo3d::QualityOptions quality;
+    quality.runner = runner;
+    quality.summary = false;  // as the step calls it
+    measure("improve_quality (settled)", repeats, [&] { topo3d::improve_quality(copy, quality); });
   }
   return 0;
 }

@@ -49,7 +49,7 @@ std::vector<CellIndex> Complex::cells() const {
   return out;
 }
 
-SimplexIndex Complex::add_simplex(const Simplex& s) {
+SimplexIndex Complex::store_simplex(const Simplex& s) {
   SimplexIndex i;
   if (!free_simplices_.empty()) {
     i = free_simplices_.back();
@@ -62,6 +62,13 @@ SimplexIndex Complex::add_simplex(const Simplex& s) {
   t.fill(kNone);
   for (int k = 0; k < simplex_size(); ++k) t[k] = s[k];
   simplex_[i] = t;
+  ++simplex_count_;
+  return i;
+}
+
+SimplexIndex Complex::add_simplex(const Simplex& s) {
+  const SimplexIndex i = store_simplex(s);
+  const Simplex& t = simplex_[i];
   for (int k = 0; k < simplex_size(); ++k) {
     CellIndex c = t[k];
     if (c < incidence_.size()) {
@@ -69,7 +76,6 @@ SimplexIndex Complex::add_simplex(const Simplex& s) {
       if (std::find(inc.begin(), inc.end(), i) == inc.end()) inc.push_back(i);
     }
   }
-  ++simplex_count_;
   return i;
 }
 
@@ -114,25 +120,14 @@ void Complex::replace_simplices(const SimplexIndex* removed, std::size_t nr, con
   // Addition: a new slot is in no incidence list (dead slots never are), so only a cell repeated
   // within the simplex itself can be a duplicate.
   for (std::size_t i = 0; i < na; ++i) {
-    SimplexIndex s;
-    if (!free_simplices_.empty()) {
-      s = free_simplices_.back();
-      free_simplices_.pop_back();
-    } else {
-      s = SimplexIndex(simplex_.size());
-      simplex_.emplace_back();
-    }
-    Simplex t;
-    t.fill(kNone);
-    for (int k = 0; k < simplex_size(); ++k) t[k] = added[i][k];
-    simplex_[s] = t;
+    const SimplexIndex s = store_simplex(added[i]);
+    const Simplex& t = simplex_[s];
     for (int k = 0; k < simplex_size(); ++k) {
       const CellIndex c = t[k];
       bool repeated = false;
       for (int j = 0; j < k; ++j) repeated |= t[j] == c;
       if (c < incidence_.size() && !repeated) incidence_[c].push_back(s);
     }
-    ++simplex_count_;
     if (slots_out) slots_out[i] = s;
   }
 }

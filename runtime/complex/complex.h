@@ -109,6 +109,7 @@ class Complex {
   std::vector<SimplexIndex>& incidence_for_testing(CellIndex c) { return incidence_[c]; }
 
  private:
+  SimplexIndex store_simplex(const Simplex& s);  // a slot (free list first) holding s; no incidence
   void validate_links_2d(std::vector<std::string>& out) const;
   void validate_link(CellIndex c, std::vector<std::string>& out) const;
 

@@ -1,6 +1,7 @@
 // Division throughput in 3D (issue 5 target: at least 3e4 divisions/s). Not a test: run
 // build/tests/runtime3d/sds_bench_divide3d [divisions per size] [repeats] [largest embryo]. Prints a table and
 // one JSON line.
+#include "../runtime/bench/state_hash.h"
 #include "topology3d/embryo3d.h"
 #include "topology3d/topology3d.h"
 
@@ -34,22 +35,6 @@ struct Row {
   std::uint64_t hash;           // of the divided complex (before improve_quality): same hash, same divisions
 };
 
-// FNV-1a over the live tetrahedra and the cells' positions and radii (slot order).
-std::uint64_t state_hash(const Complex& k) {
-  std::uint64_t h = 1469598103934665603ull;
-  auto mix = [&](const void* p, std::size_t n) {
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ static_cast<const unsigned char*>(p)[i]) * 1099511628211ull;
-  };
-  for (SimplexIndex s = 0; s < k.simplex_slots(); ++s)
-    if (k.simplex_alive(s)) mix(k.simplex(s).data(), 4 * sizeof(CellIndex));
-  for (CellIndex c = 0; c < k.cell_slots(); ++c)
-    if (k.alive(c)) {
-      double r = k.radius(c);
-      mix(k.position_data(c), 3 * sizeof(double));
-      mix(&r, sizeof r);
-    }
-  return h;
-}
 
 double thread_cpu_seconds() {
   timespec t;
@@ -60,7 +45,7 @@ double thread_cpu_seconds() {
 // Divides `divisions` distinct random cells of a fresh sphere embryo of about `cells` cells (each
 // cell at most once, as in a growing tissue where physics restores shape between divisions),
 // in random directions; the best of `repeats` timings on copies of the same embryo.
-Row bench(int cells, long divisions, int repeats) {
+Row measure(int cells, long divisions, int repeats) {
   const Complex embryo = mesh3d::sphere(std::cbrt(cells / 1000.0) * 5.0, cells);
   Rng rng{std::uint64_t(cells)};
   std::vector<CellIndex> who = embryo.cells();
@@ -79,7 +64,7 @@ Row bench(int cells, long divisions, int repeats) {
     double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (s < row.seconds) row.seconds = s, row.failed = failed;
     row.cpu_seconds = std::min(row.cpu_seconds, cpu);
-    if (rep == 0) row.hash = state_hash(k);
+    if (rep == 0) row.hash = sds::bench::state_hash(k);
     // The mesh stage's quality pass on the grown complex (what a 3D step pays per step).
     double q0 = thread_cpu_seconds();
     topo3d::improve_quality(k);
@@ -102,7 +87,7 @@ int main(int argc, char** argv) {
   bool first = true;
   for (int cells : {1000, 10000, 100000}) {
     if (cells > largest) break;
-    Row r = bench(cells, divisions, repeats);
+    Row r = measure(cells, divisions, repeats);
     double rate = (r.divisions - r.failed) / r.seconds, cpu_rate = (r.divisions - r.failed) / r.cpu_seconds;
     std::printf("%12d %10ld %8ld %10.4f %14.0f %10.4f %18.0f %16.2f %018llx\n", r.start_cells, r.divisions, r.failed,
                 r.seconds, rate, r.cpu_seconds, cpu_rate, 1e3 * r.quality_cpu_seconds,

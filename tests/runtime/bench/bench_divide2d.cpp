@@ -5,6 +5,7 @@
 // embryo's boundary cells (along and away, by the dispatch; found before timing). Run:
 //   build/tests/sds_bench_divide2d [repeats]
 // Prints a table (best wall time and this thread's CPU time over the repeats) and a JSON line.
+#include "state_hash.h"
 #include "mesh/embryo.h"
 #include "topology/topology2d.h"
 
@@ -36,22 +37,6 @@ struct Row {
   std::uint64_t hash = 0;  // of the divided complex: equal hashes = the same divisions
 };
 
-// FNV-1a over the live simplices and the cells' positions and radii (slot order).
-std::uint64_t state_hash(const Complex& k) {
-  std::uint64_t h = 1469598103934665603ull;
-  auto mix = [&](const void* p, std::size_t n) {
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ static_cast<const unsigned char*>(p)[i]) * 1099511628211ull;
-  };
-  for (SimplexIndex s = 0; s < k.simplex_slots(); ++s)
-    if (k.simplex_alive(s)) mix(k.simplex(s).data(), 3 * sizeof(CellIndex));
-  for (CellIndex c = 0; c < k.cell_slots(); ++c)
-    if (k.alive(c)) {
-      double r = k.radius(c);
-      mix(k.position_data(c), 2 * sizeof(double));
-      mix(&r, sizeof r);
-    }
-  return h;
-}
 
 // boundary == false: the sds_bench_step measurement. boundary == true: boundary cells only.
 Row run(const Complex& embryo, bool boundary, int repeats) {
@@ -81,7 +66,7 @@ Row run(const Complex& embryo, bool boundary, int repeats) {
     row.seconds = std::min(row.seconds, s);
     row.cpu_seconds = std::min(row.cpu_seconds, cpu);
     row.done = done, row.tried = tried, row.cells = k.cell_count();
-    if (rep == 0) row.valid = k.validate().empty(), row.hash = state_hash(k);
+    if (rep == 0) row.valid = k.validate().empty(), row.hash = bench::state_hash(k);
   }
   return row;
 }

@@ -1,6 +1,7 @@
 // Quality 2D embryos with CGAL's constrained Delaunay triangulation and mesher (see fill.h).
 #include "mesh/fill.h"
 
+#include "complex/spatial_order.h"
 #include "topology/topology2d.h"
 
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
@@ -326,26 +327,38 @@ Complex fill(const Outline& outline, std::int64_t cells, FillReport* report) {
   mesher.refine_mesh();
   lap("refine");
 
-  Complex k(2);
-  std::vector<std::uint8_t> on_boundary;
+  // Cells are numbered along a Hilbert curve (neighbours get nearby indices: the step's
+  // per-cell gathers stay in cache) and triangles follow their smallest cell.
   for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v) v->info() = kUnset;
+  std::vector<CDT::Vertex_handle> used;
   for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
     if (!f->is_in_domain()) continue;
-    CellIndex c[3];
-    for (int i = 0; i < 3; ++i) {
-      auto v = f->vertex(i);
-      if (v->info() == kUnset) {
-        Eigen::Vector2d p(v->point().x(), v->point().y());
-        v->info() = k.add_cell(p, 0.5 * h);
-        on_boundary.resize(k.cell_slots(), 0);
+    for (int i = 0; i < 3; ++i)
+      if (f->vertex(i)->info() == kUnset) {
+        f->vertex(i)->info() = 0;
+        used.push_back(f->vertex(i));
       }
-      c[i] = v->info();
-    }
+  }
+  std::vector<std::array<double, 2>> points(used.size());
+  for (std::size_t i = 0; i < used.size(); ++i) points[i] = {used[i]->point().x(), used[i]->point().y()};
+  Complex k(2);
+  for (std::size_t i : spatial_order<2>(points))
+    used[i]->info() = k.add_cell(Eigen::Vector2d(points[i][0], points[i][1]), 0.5 * h);
+  std::vector<std::uint8_t> on_boundary(k.cell_slots(), 0);
+  std::vector<std::array<CellIndex, 3>> faces;
+  for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
+    if (!f->is_in_domain()) continue;
+    std::array<CellIndex, 3> c;
+    for (int i = 0; i < 3; ++i) c[i] = f->vertex(i)->info();
     for (int i = 0; i < 3; ++i)
       if (cdt.is_constrained(CDT::Edge(f, i)) || !f->neighbor(i)->is_in_domain())
         on_boundary[c[(i + 1) % 3]] = on_boundary[c[(i + 2) % 3]] = 1;
-    k.add_triangle(c[0], c[1], c[2]);  // CGAL faces are counter-clockwise
+    faces.push_back(c);  // CGAL faces are counter-clockwise
   }
+  std::stable_sort(faces.begin(), faces.end(), [](const auto& a, const auto& b) {
+    return std::min({a[0], a[1], a[2]}) < std::min({b[0], b[1], b[2]});
+  });
+  for (const auto& c : faces) k.add_triangle(c[0], c[1], c[2]);
   lap("complex");
   smooth_band(k, on_boundary, 3, 4);
   lap("smooth");

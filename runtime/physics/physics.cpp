@@ -248,95 +248,154 @@ double Physics<Dim>::stiffness_bound(const Bodies<Dim>& bodies, const Connectivi
   return stiffness<Dim>(bodies, connectivity, params, rest, row);
 }
 
+// Cell i's incidence: its edges (2·edge + 1 if i is the edge's second cell) and its simplex
+// corners ((Dim + 1)·simplex + corner), each in increasing order. Taken from the connectivity
+// when it has them, otherwise built here by counting sort.
 template <int Dim>
-void Physics<Dim>::gathered_forces(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
-                                   const Params& params, std::vector<double>* row) {
+Incidence Physics<Dim>::incidence(const Connectivity<Dim>& connectivity, std::size_t cells) {
+  if (!connectivity.cell_edge_start.empty() && !connectivity.cell_simplex_start.empty())
+    return {connectivity.cell_edge_start, connectivity.cell_edges, connectivity.cell_simplex_start,
+            connectivity.cell_simplices};
+  auto build = [cells](auto&& items, std::size_t count, std::vector<std::int32_t>& start,
+                       std::vector<std::int32_t>& list) {
+    start.assign(cells + 1, 0);
+    for (std::size_t i = 0; i < count; ++i) items(i, [&](std::int32_t cell, std::int32_t) { ++start[cell + 1]; });
+    for (std::size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
+    list.resize(static_cast<std::size_t>(start[cells]));
+    std::vector<std::int32_t> cursor(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < count; ++i)
+      items(i, [&](std::int32_t cell, std::int32_t item) { list[static_cast<std::size_t>(cursor[cell]++)] = item; });
+  };
+  build(
+      [&](std::size_t e, auto&& add) {
+        for (int side = 0; side < 2; ++side) add(connectivity.edges[e][side], static_cast<std::int32_t>(2 * e + side));
+      },
+      connectivity.edges.size(), own_edge_start_, own_edges_);
+  build(
+      [&](std::size_t s, auto&& add) {
+        for (int v = 0; v <= Dim; ++v) add(connectivity.simplices[s][v], static_cast<std::int32_t>((Dim + 1) * s + v));
+      },
+      connectivity.simplices.size(), own_simplex_start_, own_simplices_);
+  return {own_edge_start_, own_edges_, own_simplex_start_, own_simplices_};
+}
+
+// Per edge and per simplex, in one parallel section (edge chunks, then simplex chunks): exactly
+// the terms elastic_forces() adds; an edge's force is the one on its first cell.
+template <int Dim>
+void Physics<Dim>::element_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
+                                const Params& params, bool rows) {
   constexpr int C = Dim + 1;
-  const std::size_t n = bodies.mass.size(), edges = connectivity.edges.size();
-  const std::size_t simplices = connectivity.simplices.size();
+  const std::size_t edges = connectivity.edges.size(), simplices = connectivity.simplices.size();
   edge_force_.resize(edges * Dim);
-  edge_ok_.resize(edges);
   corner_force_.resize(simplices * C * Dim);
-  if (row) {
-    edge_row_.resize(edges);
-    corner_row_.resize(simplices * C);
-    row->resize(n);
-  }
-  // Per edge and per simplex: exactly the terms elastic_forces() adds.
-  for_chunks(runner, chunk_count(edges), [&](std::size_t chunk) {
-    const ChunkRange r = chunk_range(chunk, edges);
-    for (std::size_t i = r.begin; i < r.end; ++i) {
-      const auto& e = connectivity.edges[i];
-      const Vec<Dim> d = sub<Dim>(load<Dim>(bodies.position, e[1]), load<Dim>(bodies.position, e[0]));
-      const double length = norm<Dim>(d);
-      const double rest_length = bodies.radius[e[0]] + bodies.radius[e[1]];
-      if (row) edge_row_[i] = kEdgeCurvature * params.kd;
-      edge_ok_[i] = length > 0;
-      const double scale = length > 0 ? 2 * params.kd * (length - rest_length) / length : 0.0;
-      for (int k = 0; k < Dim; ++k) edge_force_[i * Dim + k] = scale * d[k];
+  if (rows) simplex_row_.resize(simplices);
+  const std::size_t edge_chunks = chunk_count(edges);
+  const double two_kd = 2 * params.kd, two_kv = 2 * params.kv;
+  for_chunks(runner, edge_chunks + chunk_count(simplices), [&](std::size_t chunk) {
+    if (chunk < edge_chunks) {
+      const ChunkRange r = chunk_range(chunk, edges);
+      const double* x[Dim];
+      for (int k = 0; k < Dim; ++k) x[k] = bodies.position[k].data();
+      const double* radius = bodies.radius.data();
+      double* out = edge_force_.data();
+      for (std::size_t i = r.begin; i < r.end; ++i) {
+        const auto e = connectivity.edges[i];
+        double d[Dim], length2 = 0;
+        for (int k = 0; k < Dim; ++k) {
+          d[k] = x[k][e[1]] - x[k][e[0]];
+          length2 += d[k] * d[k];
+        }
+        const double length = std::sqrt(length2);
+        // Coincident cells have no direction to push along: no force.
+        const double scale = length > 0 ? two_kd * (length - (radius[e[0]] + radius[e[1]])) / length : 0.0;
+        for (int k = 0; k < Dim; ++k) out[i * Dim + k] = scale * d[k];
+      }
+      return;
     }
-  });
-  for_chunks(runner, chunk_count(simplices), [&](std::size_t chunk) {
-    const ChunkRange r = chunk_range(chunk, simplices);
+    const ChunkRange r = chunk_range(chunk - edge_chunks, simplices);
     for (std::size_t s = r.begin; s < r.end; ++s) {
       const auto& simplex = connectivity.simplices[s];
       const auto p = corners<Dim>(bodies, simplex);
       const Measure<Dim> m = measure(p);
-      const double scale = -2 * params.kv * (m.value - rest_[s]);
+      const double scale = -two_kv * (m.value - rest_[s]);
       for (int v = 0; v < C; ++v)
         for (int k = 0; k < Dim; ++k) corner_force_[(s * C + v) * Dim + k] = scale * m.gradient[v][k];
-      if (row) {
-        const double curvature = params.kv * simplex_curvature<Dim>(m, p, m.value - rest_[s]);
-        for (int v = 0; v < C; ++v) corner_row_[s * C + v] = curvature;
-      }
-    }
-  });
-  // Per cell, in the serial pass's order: the active force, its edges, its simplices.
-  for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
-    const ChunkRange r = chunk_range(chunk, n);
-    for (std::size_t i = r.begin; i < r.end; ++i) {
-      double f[Dim], rows = 0;
-      for (int k = 0; k < Dim; ++k) f[k] = bodies.active_force[k].empty() ? 0.0 : bodies.active_force[k][i];
-      for (std::int32_t j = connectivity.cell_edge_start[i]; j < connectivity.cell_edge_start[i + 1]; ++j) {
-        const std::int32_t item = connectivity.cell_edges[static_cast<std::size_t>(j)];
-        const auto e = static_cast<std::size_t>(item >> 1);
-        if (row) rows += edge_row_[e];
-        if (!edge_ok_[e]) continue;
-        for (int k = 0; k < Dim; ++k) {
-          if (item & 1)
-            f[k] -= edge_force_[e * Dim + k];
-          else
-            f[k] += edge_force_[e * Dim + k];
-        }
-      }
-      for (std::int32_t j = connectivity.cell_simplex_start[i]; j < connectivity.cell_simplex_start[i + 1]; ++j) {
-        const auto corner = static_cast<std::size_t>(connectivity.cell_simplices[static_cast<std::size_t>(j)]);
-        for (int k = 0; k < Dim; ++k) f[k] += corner_force_[corner * Dim + k];
-        if (row) rows += corner_row_[corner];
-      }
-      for (int k = 0; k < Dim; ++k) force_[k][i] = f[k];
-      if (row) (*row)[i] = rows;
+      if (rows) simplex_row_[s] = params.kv * simplex_curvature<Dim>(m, p, m.value - rest_[s]);
     }
   });
 }
 
+// Per cell, in the serial pass's order (its active force, its edges, its simplices): gathers
+// F_i into force_ (with update.rows also the bound's row sum R_i into row_), then updates the
+// cell: closes a sub-step of length update.close (second half kick, then damping) and opens one
+// of length update.open (first half kick, then drift); 0 skips either. A cell writes only its
+// own state and reads only the elements' forces, so the update can follow the gather at once.
 template <int Dim>
-void Physics<Dim>::total_forces(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
-                                const Params& params, std::vector<double>* row) {
+void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Incidence& incidence, const Params& params,
+                             const CellUpdate& update) {
   const std::size_t n = bodies.mass.size();
-  if (runner != nullptr && !connectivity.cell_edge_start.empty() && !connectivity.cell_simplex_start.empty()) {
-    for (int k = 0; k < Dim; ++k) force_[k].resize(n);
-    gathered_forces(bodies, connectivity, params, row);
-    return;
-  }
-  for (int k = 0; k < Dim; ++k) {
-    if (bodies.active_force[k].empty())
-      force_[k].assign(n, 0.0);
-    else
-      force_[k].assign(bodies.active_force[k].begin(), bodies.active_force[k].end());
-  }
-  if (row) row->assign(n, 0.0);
-  elastic_forces<Dim>(bodies, connectivity, params, rest_, force_, row);
+  if (update.rows) row_.resize(n);
+  const bool active = !bodies.active_force[0].empty();
+  const double edge_row = kEdgeCurvature * params.kd;
+  for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, n);
+    const std::int32_t* edge_start = incidence.edge_start.data();
+    const std::int32_t* edge_items = incidence.edges.data();
+    const std::int32_t* simplex_start = incidence.simplex_start.data();
+    const std::int32_t* corner_items = incidence.simplices.data();
+    const double* edge_force = edge_force_.data();
+    const double* corner_force = corner_force_.data();
+    for (std::size_t i = r.begin; i < r.end; ++i) {
+      double f[Dim];
+      for (int k = 0; k < Dim; ++k) f[k] = active ? bodies.active_force[k][i] : 0.0;
+      for (std::int32_t j = edge_start[i]; j < edge_start[i + 1]; ++j) {
+        const std::int32_t item = edge_items[j];
+        const double* ef = edge_force + static_cast<std::size_t>(item >> 1) * Dim;
+        const double sign = 1.0 - 2.0 * (item & 1);  // ±1, exact: the same bits as f ± ef, without a branch
+        for (int k = 0; k < Dim; ++k) f[k] += sign * ef[k];
+      }
+      for (std::int32_t j = simplex_start[i]; j < simplex_start[i + 1]; ++j) {
+        const auto corner = static_cast<std::size_t>(corner_items[j]);
+        for (int k = 0; k < Dim; ++k) f[k] += corner_force[corner * Dim + k];
+      }
+      if (update.rows) {
+        double rows = 0;
+        for (std::int32_t j = edge_start[i]; j < edge_start[i + 1]; ++j) rows += edge_row;  // as the serial pass sums
+        for (std::int32_t j = simplex_start[i]; j < simplex_start[i + 1]; ++j)
+          rows += simplex_row_[static_cast<std::size_t>(corner_items[j]) / (Dim + 1)];
+        row_[i] = rows;
+      }
+      const double inv_m = 1 / bodies.mass[i];
+      for (int k = 0; k < Dim; ++k) {
+        force_[k][i] = f[k];
+        double v = bodies.velocity[k][i];
+        if (update.close > 0) v = (v + 0.5 * update.close * f[k] * inv_m) * update.damp;
+        if (update.open > 0) {
+          v += 0.5 * update.open * f[k] * inv_m;
+          bodies.position[k][i] += update.open * v;
+        }
+        bodies.velocity[k][i] = v;
+      }
+    }
+  });
+}
+
+// The first half of a sub-step from the carried forces (once a new bound has chosen h).
+template <int Dim>
+void Physics<Dim>::open_pass(const Bodies<Dim>& bodies, double h) {
+  const std::size_t n = bodies.mass.size();
+  for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, n);
+    for (int k = 0; k < Dim; ++k) {
+      double* x = bodies.position[k].data();
+      double* v = bodies.velocity[k].data();
+      const double* f = force_[k].data();
+      for (std::size_t i = r.begin; i < r.end; ++i) {
+        v[i] += 0.5 * h * f[i] / bodies.mass[i];
+        x[i] += h * v[i];
+      }
+    }
+  });
 }
 
 template <int Dim>
@@ -344,16 +403,23 @@ StepReport Physics<Dim>::step(const Bodies<Dim>& bodies, const Connectivity<Dim>
                               const Params& params, double dt) {
   constexpr int kReestimateEvery = 32;  // sub-steps between stiffness bounds
   const std::size_t n = bodies.mass.size();
-  rest_measures<Dim>(bodies, connectivity, rest_);
+  for (int k = 0; k < Dim; ++k) force_[k].resize(n);
+  rest_.resize(connectivity.simplices.size());
+  for_chunks(runner, chunk_count(rest_.size()), [&](std::size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, rest_.size());
+    for (std::size_t s = r.begin; s < r.end; ++s) rest_[s] = rest_measure<Dim>(bodies, connectivity.simplices[s]);
+  });
+  const Incidence inc = incidence(connectivity, n);
   // F(x) at the start, with the stiffness bound of the same geometry; then F is carried from
-  // sub-step to sub-step, and the bound is taken again with the forces every few sub-steps.
-  total_forces(bodies, connectivity, params, &row_);
-  bool bound_fresh = true;
+  // sub-step to sub-step. A sub-step is two passes: the elements' forces at the drifted
+  // positions, then per cell the gather, the closing half kick and damping, and within a batch
+  // the next sub-step's half kick and drift. A batch's last sub-step also takes the bound for
+  // the next batch.
+  element_pass(bodies, connectivity, params, true);
+  cell_pass(bodies, inc, params, {true, 0, 1, 0});
   StepReport report;
   double remaining = dt;
   while (remaining > 0 && !report.capped) {
-    if (!bound_fresh) total_forces(bodies, connectivity, params, &row_);  // same positions: same forces
-    bound_fresh = false;
     const double lambda = bound_of_rows<Dim>(bodies, row_);
     const double stable = lambda > 0 ? params.safety / std::sqrt(lambda) : remaining;
     double count = std::ceil(remaining / stable);
@@ -364,33 +430,17 @@ StepReport Physics<Dim>::step(const Bodies<Dim>& bodies, const Connectivity<Dim>
     const double h = remaining / count;
     const int batch = report.capped ? static_cast<int>(count) : std::min<int>(static_cast<int>(count), kReestimateEvery);
     const double damp = 1 / (1 + h * params.damping);
+    const double left = remaining - batch * h;  // after this batch
+    const bool more = !report.capped && left >= 1e-12 * dt;
+    open_pass(bodies, h);
     for (int s = 0; s < batch; ++s) {
-      for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {  // half kick, drift
-        const ChunkRange r = chunk_range(chunk, n);
-        for (int k = 0; k < Dim; ++k) {
-          double* x = bodies.position[k].data();
-          double* v = bodies.velocity[k].data();
-          const double* f = force_[k].data();
-          for (std::size_t i = r.begin; i < r.end; ++i) {
-            v[i] += 0.5 * h * f[i] / bodies.mass[i];
-            x[i] += h * v[i];
-          }
-        }
-      });
-      total_forces(bodies, connectivity, params);
-      for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {  // half kick, then damping (only ever removes kinetic energy)
-        const ChunkRange r = chunk_range(chunk, n);
-        for (int k = 0; k < Dim; ++k) {
-          double* v = bodies.velocity[k].data();
-          const double* f = force_[k].data();
-          for (std::size_t i = r.begin; i < r.end; ++i) v[i] = (v[i] + 0.5 * h * f[i] / bodies.mass[i]) * damp;
-        }
-      });
+      const bool last = s + 1 == batch;
+      element_pass(bodies, connectivity, params, last && more);
+      cell_pass(bodies, inc, params, {last && more, h, damp, last ? 0.0 : h});
     }
     report.substeps += batch;
     report.substep = h;
-    remaining -= batch * h;
-    if (remaining < 1e-12 * dt) remaining = 0;
+    remaining = more ? left : 0;
   }
   return report;
 }

@@ -27,12 +27,17 @@ template <int Dim>
 struct Connectivity {
   std::span<const std::array<std::int32_t, 2>> edges;
   std::span<const std::array<std::int32_t, Dim + 1>> simplices;
-  // Optional incidence for the parallel force pass: cell i's edges in increasing edge order,
+  // Optional incidence (built by step() when absent): cell i's edges in increasing edge order,
   // cell_edges[cell_edge_start[i] .. cell_edge_start[i + 1]), each 2·edge + (1 if i is the
   // edge's second cell), and its simplices in increasing order, cell_simplices[...], each
-  // (Dim + 1)·simplex + corner. With both and a runner, forces are computed per edge and per
-  // simplex and gathered per cell in the order the serial pass adds them: the same bits.
+  // (Dim + 1)·simplex + corner. Forces are computed per edge and per simplex and gathered per
+  // cell in the order the serial pass adds them: the same bits for any thread count.
   std::span<const std::int32_t> cell_edge_start, cell_edges, cell_simplex_start, cell_simplices;
+};
+
+// Cell i's edges and simplex corners (see Connectivity's incidence fields).
+struct Incidence {
+  std::span<const std::int32_t> edge_start, edges, simplex_start, simplices;
 };
 
 struct Params {
@@ -85,24 +90,29 @@ class Physics {
   static double stiffness_bound(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
                                 const Params& params);
 
-  // Threads for the force pass (used with the Connectivity's incidence; nullptr: serial).
+  // Threads for the passes of step() (nullptr: serial; the same bits either way).
   ChunkRunner* runner = nullptr;
 
  private:
-  // force_ = active + elastic forces; with row, also the stiffness bound's row sums.
-  void total_forces(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params,
-                    std::vector<double>* row = nullptr);
-  // The same, per edge and per simplex on the runner's threads, then gathered per cell.
-  void gathered_forces(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params,
-                       std::vector<double>* row);
+  struct CellUpdate {
+    bool rows;     // also the stiffness bound's row sums
+    double close;  // length of the sub-step to close (second half kick, damping), 0: none
+    double damp;   // 1 / (1 + close·damping)
+    double open;   // length of the sub-step to open (first half kick, drift), 0: none
+  };
+  Incidence incidence(const Connectivity<Dim>& connectivity, std::size_t cells);
+  void element_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params, bool rows);
+  void cell_pass(const Bodies<Dim>& bodies, const Incidence& incidence, const Params& params, const CellUpdate& update);
+  void open_pass(const Bodies<Dim>& bodies, double h);
 
   std::array<std::vector<double>, Dim> force_;
   std::vector<double> rest_;  // preferred measure of every simplex (radii are fixed in a step)
   std::vector<double> row_;   // per-cell sums of the elements' largest Hessian eigenvalues
-  // Scratch of the parallel pass: per edge (Dim force components, row term, length > 0),
-  // per simplex corner (Dim force components, row term).
-  std::vector<double> edge_force_, edge_row_, corner_force_, corner_row_;
-  std::vector<std::uint8_t> edge_ok_;
+  // Per edge: the force on its first cell (Dim components); per simplex corner: its force
+  // (Dim components); per simplex: its Hessian eigenvalue bound.
+  std::vector<double> edge_force_, corner_force_, simplex_row_;
+  // The incidence when the connectivity brings none.
+  std::vector<std::int32_t> own_edge_start_, own_edges_, own_simplex_start_, own_simplices_;
 };
 
 extern template class Physics<2>;

@@ -14,11 +14,6 @@ void Adjacency::build(const Complex& k) {
       live.push_back(c);
     }
   triangles.clear();
-  for (SimplexIndex s = 0; s < k.simplex_slots(); ++s) {
-    if (!k.simplex_alive(s)) continue;
-    const Simplex& t = k.simplex(s);
-    triangles.push_back({compact_of[t[0]], compact_of[t[1]], compact_of[t[2]]});
-  }
   const std::size_t n = live.size();
   row_start.resize(n + 1);
   neighbour.clear();
@@ -49,6 +44,10 @@ void Adjacency::build(const Complex& k) {
       const std::int32_t w = compact_of[t[static_cast<std::size_t>((j + 2) % 3)]];
       note(u, w, -1);
       note(w, -1, u);
+      // Each triangle is listed once, at its smallest cell: the per-cell passes (physics'
+      // gather, the diffusion operator) then find a cell's triangles near each other.
+      if (static_cast<std::int32_t>(i) < u && static_cast<std::int32_t>(i) < w)
+        triangles.push_back({compact_of[t[0]], compact_of[t[1]], compact_of[t[2]]});
     }
     // Insertion sort by neighbour: a handful of entries.
     for (std::size_t a = 1; a < scratch_.size(); ++a) {

@@ -16,7 +16,7 @@ namespace sds {
 struct Adjacency {
   std::vector<CellIndex> live;                   // compact index -> cell slot (increasing)
   std::vector<std::int32_t> compact_of;          // cell slot -> compact index, -1 if dead
-  std::vector<std::array<std::int32_t, 3>> triangles;  // live simplices in slot order, compact cells
+  std::vector<std::array<std::int32_t, 3>> triangles;  // live simplices, compact cells, ordered by their smallest cell
   std::vector<std::int32_t> row_start, neighbour;      // neighbours of i: neighbour[row_start[i]..row_start[i+1]), increasing
   // Every edge once (a < b), sorted by (a, b); opposite[e] = {c, d}: (a, b, c) and (b, a, d)
   // are the triangles on it, counter-clockwise (-1 where the edge has no triangle on that side).

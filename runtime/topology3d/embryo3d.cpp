@@ -2,6 +2,7 @@
 #define TETLIBRARY
 #include "topology3d/embryo3d.h"
 
+#include "complex/spatial_order.h"
 #include "topology3d/detail.h"
 #include "topology3d/topology3d.h"
 
@@ -110,20 +111,6 @@ TetgenResult run_tetgen(const Surface& s, double max_volume, double ratio = 1.6)
   return r;
 }
 
-// Interleaves the low 21 bits of x, y, z (Morton / Z-order key).
-std::uint64_t morton3(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
-  auto spread = [](std::uint64_t v) {
-    v &= 0x1fffff;
-    v = (v | v << 32) & 0x1f00000000ffffULL;
-    v = (v | v << 16) & 0x1f0000ff0000ffULL;
-    v = (v | v << 8) & 0x100f00f00f00f00fULL;
-    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-    v = (v | v << 2) & 0x1249249249249249ULL;
-    return v;
-  };
-  return spread(x) | spread(y) << 1 | spread(z) << 2;
-}
-
 // Cells: the points some tetrahedron uses, numbered along a Z-order curve of their positions,
 // and the tetrahedra in order of their smallest cell, so that the step's per-cell and
 // per-tetrahedron passes read nearby memory (TetGen's order is spatially scattered);
@@ -133,19 +120,18 @@ Complex to_complex(const TetgenResult& r) {
   std::vector<char> used(r.points.size(), 0);
   for (const auto& t : r.tets)
     for (int v : t) used[v] = 1;
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
-  for (std::size_t v = 0; v < r.points.size(); ++v)
-    if (used[v]) lo = lo.cwiseMin(r.points[v]), hi = hi.cwiseMax(r.points[v]);
-  const double scale = double((1 << 21) - 1) / std::max((hi - lo).maxCoeff(), 1e-300);
-  std::vector<std::pair<std::uint64_t, int>> order;
+  std::vector<int> points;
+  std::vector<std::array<double, 3>> where;
   for (std::size_t v = 0; v < r.points.size(); ++v)
     if (used[v]) {
-      const Eigen::Vector3d q = (r.points[v] - lo) * scale;
-      order.emplace_back(morton3(std::uint32_t(q[0]), std::uint32_t(q[1]), std::uint32_t(q[2])), int(v));
+      points.push_back(int(v));
+      where.push_back({r.points[v][0], r.points[v][1], r.points[v][2]});
     }
-  std::sort(order.begin(), order.end());
   std::vector<CellIndex> cell(r.points.size(), kNone);
-  for (const auto& [key, v] : order) cell[v] = k.add_cell(r.points[v].data(), 0.0);
+  for (std::size_t i : spatial_order<3>(where)) {
+    const int v = points[i];
+    cell[v] = k.add_cell(r.points[v].data(), 0.0);
+  }
   std::vector<std::pair<CellIndex, int>> tet_order;
   for (std::size_t i = 0; i < r.tets.size(); ++i) {
     const auto& t = r.tets[i];

@@ -1,8 +1,9 @@
-// What the 2D and 3D step benchmarks share: a wall-clock helper, and a genome checked (with
+// What the 2D and 3D step benchmarks share: wall-clock and CPU-time helpers, and a genome checked (with
 // the source tree's stdlib, as the examples import std.*) and lowered to its kernel IR.
 #pragma once
 
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -16,6 +17,13 @@ namespace sds::bench {
 using Clock = std::chrono::steady_clock;
 
 inline double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// CPU time used by the whole process so far (all threads, user + system).
+inline double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 struct Prepared {
   model::Model model;

@@ -27,6 +27,7 @@ using namespace sds;
 using bench::Clock;
 using bench::Prepared;
 using bench::seconds_since;
+using bench::cpu_seconds;
 
 namespace {
 
@@ -59,6 +60,7 @@ int main(int argc, char** argv) {
   int64_t max_cells = argc > 2 ? std::atoll(argv[2]) : 1000000;
   int threads = argc > 3 ? std::atoi(argv[3]) : 2;
   int64_t min_cells = argc > 4 ? std::atoll(argv[4]) : 1000;
+  std::string only = argc > 5 ? argv[5] : "";  // run only the cases whose name contains this
   std::string root = SDS_SOURCE_DIR;
   struct Case { const char* name; std::string path; };
   std::vector<Case> cases = {{"segmentation (no divisions)", root + "/examples/segmentation.genome"},
@@ -71,11 +73,11 @@ int main(int argc, char** argv) {
   }
   double bw = triad_gbps();
   std::printf("memory bandwidth (STREAM triad): %.1f GB/s\n", bw);
-  std::printf("threads: %d; diff: the diffusion solver's memory traffic (bytes counted per pass, see diffusion.h) "
+  std::printf("threads: %d; cpu ns: the process's CPU time per cell-step (with one thread, robust against other load); diff: the diffusion solver's memory traffic (bytes counted per pass, see diffusion.h) "
               "per second, and as a fraction of the triad bandwidth; it/solve: CG iterations per protein solve\n",
               threads);
-  std::printf("%-28s %9s %7s %12s %9s %9s %8s %8s %8s %8s %8s %8s %8s %7s %7s %7s\n", "genome", "cells", "steps",
-              "cell-steps/s", "ns/cell", "B/cell", "kernel%", "protein%", "growth%", "action%", "physic%", "mesh%",
+  std::printf("%-28s %9s %7s %12s %9s %9s %9s %8s %8s %8s %8s %8s %8s %8s %7s %7s %7s\n", "genome", "cells", "steps",
+              "cell-steps/s", "ns/cell", "cpu ns", "B/cell", "kernel%", "protein%", "growth%", "action%", "physic%", "mesh%",
               "diffGB/s", "of bw", "it/solve", "substep");
   std::string json = "{\"bench\":\"step\",\"threads\":" + std::to_string(threads) +
                      ",\"bandwidth_gbps\":" + std::to_string(bw) + ",\"results\":[";
@@ -83,6 +85,7 @@ int main(int argc, char** argv) {
   int failures = 0;  // segmentation: cells, ns per cell-step
   bool first = true;
   for (const Case& c : cases) {
+    if (!only.empty() && std::string(c.name).find(only) == std::string::npos) continue;
     Prepared p = bench::prepare(c.path, "bench");
     auto ck = jit->compile(p.kernel, &err);
     for (int64_t n = min_cells; n <= max_cells; n *= 10) {
@@ -112,6 +115,7 @@ int main(int argc, char** argv) {
       const int64_t substeps0 = sim.physics_substeps();
       int64_t steps = 0, cell_steps = 0;
       auto t0 = Clock::now();
+      const double cpu0 = cpu_seconds();
       while (seconds_since(t0) < budget || steps < 2) {
         cell_steps += static_cast<int64_t>(view.organism().complex.cell_count());
         if (!sim.step()) {  // reported, and the measurement covers the steps done
@@ -124,6 +128,9 @@ int main(int argc, char** argv) {
       }
       if (steps == 0) continue;
       double total = seconds_since(t0);
+      // CPU time of the process per cell-step: robust against other load on the machine with
+      // one thread (with more it also counts the workers' short spin between sections).
+      const double cpu_ns = 1e9 * (cpu_seconds() - cpu0) / static_cast<double>(cell_steps);
       double stage[StageTimes::kStages], sum = 0;
       for (int s = 0; s < StageTimes::kStages; ++s) {
         stage[s] = sim.times().seconds[static_cast<size_t>(s)] - before.seconds[static_cast<size_t>(s)];
@@ -138,21 +145,21 @@ int main(int argc, char** argv) {
       double it_per_solve = solves ? static_cast<double>(diff1.iterations - diff0.iterations) / static_cast<double>(solves) : 0;
       if (c.path.find("segmentation") != std::string::npos) seg_cost.push_back({cells0, ns_per_cell});
       const double substeps = static_cast<double>(sim.physics_substeps() - substeps0) / static_cast<double>(steps);
-      std::printf("%-28s %9lld %7lld %12.4g %9.1f %9.0f %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %8.2f %6.0f%% %7.1f %7.1f\n",
+      std::printf("%-28s %9lld %7lld %12.4g %9.1f %9.1f %9.0f %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %8.2f %6.0f%% %7.1f %7.1f\n",
                   c.name, static_cast<long long>(cells0), static_cast<long long>(steps), rate, ns_per_cell,
-                  bytes_per_cell, 100 * stage[0] / sum, 100 * stage[1] / sum, 100 * stage[2] / sum,
+                  cpu_ns, bytes_per_cell, 100 * stage[0] / sum, 100 * stage[1] / sum, 100 * stage[2] / sum,
                   100 * stage[3] / sum, 100 * stage[4] / sum, 100 * stage[5] / sum, diff_gbps, 100 * diff_gbps / bw,
                   it_per_solve, substeps);
       std::fflush(stdout);
       char buf[900];
       std::snprintf(buf, sizeof buf,
                     "%s{\"genome\":\"%s\",\"cells\":%lld,\"final_cells\":%zu,\"steps\":%lld,\"cell_steps_per_s\":%.6g,"
-                    "\"ns_per_cell_step\":%.4g,\"bytes_per_cell\":%.0f,\"stage_seconds\":{\"kernel\":%.4g,\"proteins\":%.4g,"
+                    "\"ns_per_cell_step\":%.4g,\"cpu_ns_per_cell_step\":%.4g,\"bytes_per_cell\":%.0f,\"stage_seconds\":{\"kernel\":%.4g,\"proteins\":%.4g,"
                     "\"growth\":%.4g,\"actions\":%.4g,\"physics\":%.4g,\"mesh\":%.4g},\"diffusion\":{\"solve_seconds\":%.4g,"
                     "\"update_seconds\":%.4g,\"bytes\":%.6g,\"gbps\":%.4g,\"fraction_of_bandwidth\":%.4g,"
                     "\"iterations_per_solve\":%.3g},\"physics_substeps_per_step\":%.3g}",
                     first ? "" : ",", c.name, static_cast<long long>(cells0), view.organism().complex.cell_count(),
-                    static_cast<long long>(steps), rate, ns_per_cell, bytes_per_cell, stage[0], stage[1], stage[2],
+                    static_cast<long long>(steps), rate, ns_per_cell, cpu_ns, bytes_per_cell, stage[0], stage[1], stage[2],
                     stage[3], stage[4], stage[5], diff_s, diff1.update_seconds - diff0.update_seconds, diff_bytes,
                     diff_gbps, diff_gbps / bw, it_per_solve, substeps);
       json += buf;

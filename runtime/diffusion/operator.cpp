@@ -232,6 +232,11 @@ void update_operator_3d(std::span<const double> x, std::span<const double> y, st
   // Row i: the weight of (i, j) is the sum over the tetrahedra holding both, in increasing
   // order — the same terms in the same order as row j's (j, i).
   for_chunks(runner, cell_chunks, [&](std::size_t c) {
+    // at[j]: the position of column j in the current row (set for the row's columns, the
+    // only ones read; stale elsewhere).
+    thread_local std::vector<std::int32_t> position;
+    if (position.size() < n) position.resize(n);
+    std::int32_t* at = position.data();
     const ChunkRange r = chunk_range(c, n);
     int clamped = 0;
     for (std::size_t i = r.begin; i < r.end; ++i) {
@@ -240,6 +245,7 @@ void update_operator_3d(std::span<const double> x, std::span<const double> y, st
       double* w = op.weight.data() + row;
       const std::int32_t len = row_end - row;
       std::fill(w, w + len, 0.0);
+      for (std::int32_t e = 0; e < len; ++e) at[cols[e]] = e;
       double volume = 0;
       for (std::int32_t e = tet_start[i]; e < tet_start[i + 1]; ++e) {
         const std::int32_t item = cell_tets[static_cast<std::size_t>(e)];
@@ -250,9 +256,7 @@ void update_operator_3d(std::span<const double> x, std::span<const double> y, st
         for (int k = 0; k < 4; ++k) {
           if (k == me) continue;
           const std::int32_t j = tetrahedra[t][static_cast<std::size_t>(k)];
-          std::int32_t at = 0;  // the row is short and in cache: a linear scan
-          while (cols[at] != j) ++at;
-          w[at] += g[static_cast<std::size_t>(kPair[me][k])];
+          w[at[j]] += g[static_cast<std::size_t>(kPair[me][k])];
         }
       }
       op.volume[i] = volume;

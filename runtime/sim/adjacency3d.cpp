@@ -1,8 +1,13 @@
 #include "sim/adjacency3d.h"
 
 #include <algorithm>
+#include <atomic>
 
 namespace sds {
+
+namespace {
+std::atomic<std::uint64_t> build_generation{0};
+}  // namespace
 
 void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
   const std::size_t slots = k.cell_slots();
@@ -48,26 +53,31 @@ void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
   a.on_boundary.resize(n);
   upper_.resize(n + 1);
   upper_[0] = 0;
+  // Duplicates are told by a per-thread stamp per cell: this build's generation (unique over
+  // every build of every Adjacency3, in the high 32 bits) and the cell.
+  const std::uint64_t generation = (++build_generation) << 32;
   for_chunks(runner, chunks, [&](std::size_t chunk) {
+    thread_local std::vector<std::uint64_t> marks;
+    if (marks.size() < n) marks.resize(n, 0);
+    std::uint64_t* mark = marks.data();
     const ChunkRange r = chunk_range(chunk, n);
     std::vector<std::int32_t>& out = chunk_neighbours_[chunk];
     out.clear();
     int max_valence = 0;
     for (std::size_t i = r.begin; i < r.end; ++i) {
       const std::size_t first = out.size();
+      const std::uint64_t stamp = generation | i;
       for (std::int32_t e = tet_start[i]; e < tet_start[i + 1]; ++e) {
         const auto& t = tets[static_cast<std::size_t>(cell_tets[static_cast<std::size_t>(e)] / 4)];
         const int me = cell_tets[static_cast<std::size_t>(e)] % 4;
         for (int j = 0; j < 4; ++j) {
-          if (j == me) continue;
-          // Insertion into the cell's short sorted list, skipping what it holds.
-          const std::int32_t v = t[static_cast<std::size_t>(j)];
-          std::size_t at = out.size();
-          while (at > first && out[at - 1] > v) --at;
-          if (at > first && out[at - 1] == v) continue;
-          out.insert(out.begin() + static_cast<std::ptrdiff_t>(at), v);
+          const std::size_t v = static_cast<std::size_t>(t[static_cast<std::size_t>(j)]);
+          if (j == me || mark[v] == stamp) continue;
+          mark[v] = stamp;
+          out.push_back(static_cast<std::int32_t>(v));
         }
       }
+      std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
       const auto valence = static_cast<std::int32_t>(out.size() - first);
       max_valence = std::max(max_valence, static_cast<int>(valence));
       a.row_start[i + 1] = valence;

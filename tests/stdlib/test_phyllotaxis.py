@@ -16,9 +16,10 @@ Checked always (the mechanism): the founder is one primordium at time 0 on the +
 every primordium's first cells started in the generative ring (their z within the ring's
 band at their onset, the ring's height read from the frames' field shoot.ring); primordia
 keep starting as the ring rises (at least MIN_PRIMORDIA, in at least MIN_EVENTS
-separate initiation events, the last after 70% of the run). With --outcome also (the issue's
-promise, not yet met): they start one at a time (no two within WINDOW) and the mean
-divergence is within 5 degrees of 137.5.
+separate initiation events, the last after 70% of the run) and one at a time (no two
+within WINDOW). With --outcome also (the issue's promise, not yet met): the mean
+divergence is within 5 degrees of 137.5, and it is a spiral rather than a mean of
+scattered angles (at least two thirds of the divergences within 15 degrees of 137.5).
 Usage: test_phyllotaxis.py SDSC OUT_DIR [--outcome]"""
 import math, os, sys
 
@@ -99,12 +100,15 @@ def main():
                  % (events, groups[-1]["start"], f.time, MIN_EVENTS))
     ds = [divergence(a["azimuth"], b["azimuth"]) for a, b in zip(groups, groups[1:])][SKIP:]
     mean = sum(ds) / len(ds)
-    print("measured: mean divergence %.1f degrees over %d primordia (golden angle %.1f); shortest gap between "
-          "starts %.2f time units" % (mean, len(ds), GOLDEN, min(gaps)))
+    print("measured: mean divergence %.1f degrees over %d divergences %s (golden angle %.1f)"
+          % (mean, len(ds), [round(d, 1) for d in ds], GOLDEN))
+    sdsrun.check(min(gaps) > WINDOW, "primordia start one at a time (shortest gap %.2f time units)" % min(gaps))
     if outcome:
-        sdsrun.check(min(gaps) > WINDOW, "primordia start one at a time (shortest gap %.2f time units)" % min(gaps))
-        sdsrun.check(abs(mean - GOLDEN) < 5, "mean divergence %.1f degrees over %d primordia (golden angle %.1f)"
+        sdsrun.check(abs(mean - GOLDEN) < 5, "mean divergence %.1f degrees over %d divergences (golden angle %.1f)"
                      % (mean, len(ds), GOLDEN))
+        near = sum(1 for d in ds if abs(d - GOLDEN) < 15)
+        sdsrun.check(3 * near >= 2 * len(ds), "a golden-angle spiral, not a mean of scattered angles: %d of %d "
+                     "divergences within 15 degrees of it (at least two thirds)" % (near, len(ds)))
 
 
 if __name__ == "__main__":

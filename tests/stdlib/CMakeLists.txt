@@ -26,7 +26,7 @@ set_tests_properties(stdlib/phyllotaxis stdlib/phyllotaxis_angle PROPERTIES LABE
 set_tests_properties(stdlib/phyllotaxis_angle PROPERTIES DISABLED TRUE)
 
 # 3D outcomes: std.tentacles runs two 3D organisms of ~1500 cells for 600 steps (more time);
-# std.limb's 2x elongation is not reached by the current 3D runtime (it peaks near 1.4, see
+# std.limb's 2x elongation is not reached yet (examples/limb.genome ends at 1.78, see
 # tests/stdlib/test_limb.py and docs/stdlib.md), so that test is registered DISABLED.
 set_tests_properties(stdlib/tentacles stdlib/limb PROPERTIES TIMEOUT 300)
 set_tests_properties(stdlib/limb PROPERTIES DISABLED TRUE)

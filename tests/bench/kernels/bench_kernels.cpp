@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
   std::string root = SDS_SOURCE_DIR;
   std::vector<Genome> genomes = {
       {"segmentation (spec §3)", root + "/tests/golden/ast/spec_example/spec_example.genome", sds_hand_spec_example},
-      {"limb", root + "/examples/limb.genome", sds_hand_limb}};
+      {"limb", root + "/tests/bench/kernels/limb.genome", sds_hand_limb}};
   std::string err;
   auto jit0 = Jit::create(0, &err), jit2 = Jit::create(2, &err);
   if (!jit0 || !jit2) {

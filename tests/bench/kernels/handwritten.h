@@ -7,6 +7,6 @@
 extern "C" {
 // tests/golden/ast/spec_example/spec_example.genome (the spec's §3 example).
 void sds_hand_spec_example(const SdsCells* c, const SdsGlobals* g, const SdsOutputs* o, int64_t begin, int64_t end);
-// examples/limb.genome.
+// tests/bench/kernels/limb.genome (the limb example before it moved to std.limb).
 void sds_hand_limb(const SdsCells* c, const SdsGlobals* g, const SdsOutputs* o, int64_t begin, int64_t end);
 }

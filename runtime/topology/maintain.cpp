@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <utility>
 #include <vector>
 
@@ -226,7 +227,168 @@ int repair_inverted(Complex& k, std::vector<SimplexIndex>& bad, std::vector<Edge
   return flips;
 }
 
+// --- local folds ---
+
+// Total angle of c's triangles at c.
+double turning(const Complex& k, CellIndex c) {
+  double sum = 0;
+  const Eigen::Vector2d pc = k.pos2(c);
+  for (SimplexIndex s : k.incident(c)) {
+    const Simplex& t = k.simplex(s);
+    int i = t[0] == c ? 0 : t[1] == c ? 1 : 2;
+    sum += angle_at(pc, k.pos2(t[(i + 1) % 3]), k.pos2(t[(i + 2) % 3]));
+  }
+  return sum;
+}
+
+bool star_positive(const Complex& k, CellIndex c) {
+  for (SimplexIndex s : k.incident(c))
+    if (!(k.signed_volume(s) > 0)) return false;
+  return true;
+}
+
+struct FoldScratch {
+  std::vector<CellIndex> ring;
+  std::vector<std::uint64_t> link_sum;  // per cell: sum of link-edge tails minus heads (0: interior)
+  std::vector<CellIndex> boundary;      // boundary cells, increasing slot
+  std::vector<std::array<CellIndex, 2>> edges, by_end;  // boundary edges (from, to), sorted by from / to
+  std::vector<std::size_t> candidates;
+  std::vector<Eigen::Vector2d> poly, poly_next;  // unfold: the kernel polygon being clipped
+};
+
+FoldScratch& fold_scratch() {
+  thread_local FoldScratch s;
+  return s;
+}
+
+bool properly_cross(const Eigen::Vector2d& p, const Eigen::Vector2d& q, const Eigen::Vector2d& r, const Eigen::Vector2d& s) {
+  const double o1 = cross(q - p, r - p), o2 = cross(q - p, s - p), o3 = cross(s - r, p - r), o4 = cross(s - r, q - r);
+  return ((o1 > 0) != (o2 > 0)) && ((o3 > 0) != (o4 > 0));
+}
+
+// Local fold crossings among the boundary edges of the cells in w.boundary (each boundary cell
+// has one outgoing boundary edge: cell -> first cell of its link path).
+std::size_t count_crossings(const Complex& k, FoldScratch& w) {
+  w.edges.clear();
+  for (CellIndex b : w.boundary) {
+    bool closed;
+    if (!k.link_2d(b, w.ring, closed) || closed) continue;
+    w.edges.push_back({b, w.ring.front()});
+  }
+  w.by_end = w.edges;
+  std::sort(w.by_end.begin(), w.by_end.end(), [](const auto& x, const auto& y) { return x[1] < y[1] || (x[1] == y[1] && x[0] < y[0]); });
+  auto index_of = [&](const std::array<CellIndex, 2>& e) {
+    return std::size_t(std::lower_bound(w.edges.begin(), w.edges.end(), e) - w.edges.begin());
+  };
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < w.edges.size(); ++i) {
+    const CellIndex a = w.edges[i][0], b = w.edges[i][1];
+    // Boundary edges with an endpoint adjacent to a or b: those leaving or entering a neighbour.
+    w.candidates.clear();
+    for (CellIndex u : {a, b})
+      for (SimplexIndex s : k.incident(u))
+        for (int j = 0; j < 3; ++j) {
+          const CellIndex x = k.simplex(s)[j];
+          auto out = std::lower_bound(w.edges.begin(), w.edges.end(), std::array<CellIndex, 2>{x, 0});
+          if (out != w.edges.end() && (*out)[0] == x) w.candidates.push_back(std::size_t(out - w.edges.begin()));
+          auto in = std::lower_bound(w.by_end.begin(), w.by_end.end(), x,
+                                     [](const std::array<CellIndex, 2>& e, CellIndex v) { return e[1] < v; });
+          for (; in != w.by_end.end() && (*in)[1] == x; ++in) w.candidates.push_back(index_of(*in));
+        }
+    std::sort(w.candidates.begin(), w.candidates.end());
+    w.candidates.erase(std::unique(w.candidates.begin(), w.candidates.end()), w.candidates.end());
+    for (std::size_t j : w.candidates) {
+      if (j <= i) continue;  // each pair once
+      const CellIndex c = w.edges[j][0], d = w.edges[j][1];
+      if (a == c || a == d || b == c || b == d) continue;
+      count += properly_cross(k.pos2(a), k.pos2(b), k.pos2(c), k.pos2(d));
+    }
+  }
+  return count;
+}
+
 }  // namespace
+
+bool is_folded(const Complex& k, CellIndex c) {
+  if (!k.alive(c)) return false;
+  bool boundary;
+  valence_of(k, c, &boundary);
+  return boundary && turning(k, c) > 2 * M_PI;
+}
+
+bool unfold(Complex& k, CellIndex c) {
+  FoldScratch& w = fold_scratch();
+  bool closed;
+  if (!is_folded(k, c) || !star_positive(k, c) || !k.link_2d(c, w.ring, closed) || closed || w.ring.size() < 3)
+    return false;
+  const std::vector<CellIndex>& ring = w.ring;
+  const Eigen::Vector2d pc = k.pos2(c), first = k.pos2(ring.front()), last = k.pos2(ring.back());
+  // Valid at x: every triangle of the star and the closing (x, last, first) well shaped, and the
+  // star then turning through less than 2pi (the closed star winds once around x).
+  auto valid = [&](const Eigen::Vector2d& x) {
+    if (!well_shaped(x, last, first)) return false;
+    double sum = angle_at(x, last, first);
+    for (std::size_t j = 0; j + 1 < ring.size(); ++j) {
+      const Eigen::Vector2d p = k.pos2(ring[j]), q = k.pos2(ring[j + 1]);
+      if (!well_shaped(x, p, q)) return false;
+      sum += angle_at(x, p, q);
+    }
+    return std::abs(sum - 2 * M_PI) < 1e-6;
+  };
+  // Where x may go: the kernel of the closed link polygon ring[0] .. ring[m] (left of each of its
+  // directed edges, the closing edge last -> first included), a bounding box clipped by each
+  // half-plane. Candidates: the kernel's point closest to c, then part of the way from it to the
+  // kernel's centre (well-shapedness needs a margin), then the centre itself.
+  std::vector<Eigen::Vector2d>& poly = w.poly;
+  std::vector<Eigen::Vector2d>& next = w.poly_next;
+  Eigen::Vector2d lo = pc, hi = pc;
+  for (CellIndex r : ring) lo = lo.cwiseMin(k.pos2(r)), hi = hi.cwiseMax(k.pos2(r));
+  poly = {lo, {hi.x(), lo.y()}, hi, {lo.x(), hi.y()}};
+  const std::size_t m = ring.size();
+  for (std::size_t j = 0; j < m && !poly.empty(); ++j) {
+    const Eigen::Vector2d a = k.pos2(ring[j]), b = k.pos2(ring[(j + 1) % m]);  // j = m-1: last -> first
+    next.clear();
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+      const Eigen::Vector2d& p = poly[i];
+      const Eigen::Vector2d& q = poly[(i + 1) % poly.size()];
+      const double sp = cross(b - a, p - a), sq = cross(b - a, q - a);
+      if (sp >= 0) next.push_back(p);
+      if ((sp >= 0) != (sq >= 0)) next.push_back(p + (sp / (sp - sq)) * (q - p));
+    }
+    poly.swap(next);
+  }
+  if (poly.size() < 3) return false;
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (const Eigen::Vector2d& p : poly) centre += p;
+  centre /= double(poly.size());
+  Eigen::Vector2d closest = centre;
+  double best = INFINITY;
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const Eigen::Vector2d& p = poly[i];
+    const Eigen::Vector2d e = poly[(i + 1) % poly.size()] - p;
+    const double t = e.squaredNorm() > 0 ? std::clamp((pc - p).dot(e) / e.squaredNorm(), 0.0, 1.0) : 0.0;
+    const Eigen::Vector2d x = p + t * e;
+    if ((x - pc).squaredNorm() < best) best = (x - pc).squaredNorm(), closest = x;
+  }
+  for (double s : {0.05, 0.15, 0.3, 0.6, 1.0}) {
+    const Eigen::Vector2d x = closest + s * (centre - closest);
+    if (valid(x)) {
+      k.pos2(c) = x;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::size_t local_fold_crossings(const Complex& k) {
+  FoldScratch& w = fold_scratch();
+  w.boundary.clear();
+  for (CellIndex c = 0; c < k.cell_slots(); ++c) {
+    bool boundary;
+    if (k.alive(c) && !k.incident(c).empty() && (valence_of(k, c, &boundary), boundary)) w.boundary.push_back(c);
+  }
+  return count_crossings(k, w);
+}
 
 int valence_of(const Complex& k, CellIndex c, bool* boundary) {
   const auto& inc = k.incident(c);
@@ -298,12 +460,18 @@ MaintenanceReport maintain(Complex& k, const double* move_x, const double* move_
   MaintenanceReport r;
   std::vector<Edge> work;
   std::vector<SimplexIndex> bad, flat;
+  // Boundary cells, from the same pass: each triangle (a, b, c) gives a the link edge b -> c;
+  // the tails minus the heads sum to zero around a cycle and to first - last along a path
+  // (distinct cells), so a non-zero sum marks a boundary cell (the complex is valid here).
+  FoldScratch& fw = fold_scratch();
+  fw.link_sum.assign(k.cell_slots(), 0);
   // One pass over the triangles: inverted ones, flat ones, and the edges opposite an obtuse
   // angle (the only candidates for the Delaunay test).
   const double s2 = std::sin(kFlatAngle) * std::sin(kFlatAngle);
   for (SimplexIndex s = 0; s < k.simplex_slots(); ++s) {
     if (!k.simplex_alive(s)) continue;
     const Simplex& t = k.simplex(s);
+    for (int i = 0; i < 3; ++i) fw.link_sum[t[i]] += std::uint64_t(t[(i + 1) % 3]) - std::uint64_t(t[(i + 2) % 3]);
     const Eigen::Vector2d a = k.pos2(t[0]), b = k.pos2(t[1]), c = k.pos2(t[2]);
     const Eigen::Vector2d u = b - a, v = c - a, w = c - b;
     const double cr = cross(u, v);
@@ -319,6 +487,20 @@ MaintenanceReport maintain(Complex& k, const double* move_x, const double* move_
   // (1) Inverted triangles.
   if (!bad.empty()) r.inverted_flips = repair_inverted(k, bad, &work);
   r.inverted_left = bad.size();
+  // (1b) Local folds of the boundary (flips keep the boundary cells: they exchange interior
+  // edges only). A moved cell's triangles are queued for the flat and Delaunay passes.
+  fw.boundary.clear();
+  for (CellIndex c = 0; c < k.cell_slots(); ++c)
+    if (fw.link_sum[c] != 0 && k.alive(c)) fw.boundary.push_back(c);
+  for (CellIndex c : fw.boundary) {
+    if (!is_folded(k, c) || !unfold(k, c)) continue;
+    ++r.fold_moves;
+    for (SimplexIndex s : k.incident(c)) {
+      const Simplex& t = k.simplex(s);
+      flat.push_back(s);
+      work.emplace_back(t[0], t[1]), work.emplace_back(t[1], t[2]), work.emplace_back(t[2], t[0]);
+    }
+  }
   // (2) Movement by edge exchange.
   std::vector<std::uint8_t> moving;
   if (move_x && move_y && move_slots) {
@@ -337,6 +519,7 @@ MaintenanceReport maintain(Complex& k, const double* move_x, const double* move_
   // (4) Valence repair, then Lawson flips with hysteresis for moving cells.
   r.valence_flips = repair_valence(k, bounds, &work);
   r.delaunay_flips = lawson(k, work, moving.empty() ? nullptr : &moving, bounds, 4L * long(k.simplex_count() + 1));
+  r.folds_left = count_crossings(k, fw);  // fw.boundary: flips kept the boundary cells
   return r;
 }
 

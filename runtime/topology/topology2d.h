@@ -129,18 +129,40 @@ bool flip_flat(Complex& k, SimplexIndex s, const ValenceBounds& bounds = {});
 // triangles may remain (the caller then restores positions).
 int repair_inverted(Complex& k);
 
+// --- local folds of the boundary ---
+// A boundary cell is folded when its triangles turn through more than 2pi around it: an inner
+// corner pressed shut (the arms of a U pushed together), where the first and last triangles
+// of its star overlap and the boundary edges next to it cross. The collision response leaves
+// such folds alone (they are between adjacent cells); mesh maintenance repairs them.
+bool is_folded(const Complex& k, CellIndex c);
+// Moves a folded cell (with a positively oriented star) by the shortest of a few candidate
+// displacements after which its star, closed by the triangle (c, last, first) of its link path,
+// is well shaped: its boundary then turns through less than 2pi and the fold is gone. No
+// topological change (the cell stays on the boundary, the gap at the corner stays open).
+// Returns whether it moved; false (nothing changed) when it is not folded or no candidate works.
+bool unfold(Complex& k, CellIndex c);
+// Local folds: pairs of boundary edges with no common cell, an endpoint of one adjacent to an
+// endpoint of the other, that properly cross (the collision response tests only non-adjacent
+// pairs). Each pair counted once.
+std::size_t local_fold_crossings(const Complex& k);
+
 // --- mesh maintenance (the step's last stage) ---
 struct MaintenanceReport {
   int inverted_flips = 0, move_flips = 0, flat_flips = 0, valence_flips = 0, delaunay_flips = 0;
   std::size_t inverted_left = 0;  // inverted triangles flips could not repair
+  int fold_moves = 0;             // folded boundary cells moved by unfold()
+  std::size_t folds_left = 0;     // local fold crossings left at the end (local_fold_crossings)
 };
 // In order: (1) inverted triangles (physics turned them over) get the valid flip of one of
 // their edges whose triangles are best shaped, valence bounds notwithstanding (validity comes
-// first), up to three rounds; (2) cells with a non-zero active force (move_x/move_y per cell
-// slot; empty spans = no moving cell) make at most one move_flip each, in slot order;
+// first), up to three rounds; (1b) folded boundary cells are unfolded (unfold(), moves only;
+// the boundary cells are found in the same pass over the triangles); (2) cells with a non-zero
+// active force (move_x/move_y per cell slot; empty spans = no moving cell) make at most one
+// move_flip each, in slot order;
 // (3) flat triangles get flip_flat; (4) balance(): valence repair and Delaunay flips, with
-// kMoveSlack hysteresis on edges of moving cells. Deterministic; cost is one pass over the
-// triangles plus work proportional to the flips.
+// kMoveSlack hysteresis on edges of moving cells; finally the local fold crossings left are
+// counted (folds_left). Deterministic; cost is one pass over the triangles and one over the
+// cell slots, plus work proportional to the boundary and to the flips.
 MaintenanceReport maintain(Complex& k, const double* move_x = nullptr, const double* move_y = nullptr,
                            std::size_t move_slots = 0, const ValenceBounds& bounds = {});
 

@@ -344,7 +344,12 @@ void Detector3::build_boundary(const Mesh3& mesh) {
   // no surface to push against: no contacts.
   boundary_.clear();
   std::string error;
-  if (!surface::boundary_faces(mesh.tets, faces_, face_keys_, error)) faces_.clear(), stats_.invalid_mesh = true;
+  if (mesh.topology == 0 || mesh.topology != faces_topology_) {
+    faces_invalid_ = !surface::boundary_faces(mesh.tets, faces_, face_keys_, error);
+    if (faces_invalid_) faces_.clear();
+    faces_topology_ = mesh.topology;
+  }
+  stats_.invalid_mesh = faces_invalid_;
   for (const surface::BoundaryFace& f : faces_) {
     std::array<std::int32_t, 3> tri = f.corners;
     const Vec a = at(mesh, tri[0]);

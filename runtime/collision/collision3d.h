@@ -61,6 +61,10 @@ struct Mesh3 {
   // sorted lists, when the caller has them (the step's adjacency); empty: built from `tets`
   // on the first geometric hit. Must describe `tets` exactly.
   std::span<const std::int32_t> nbr_offset = {}, nbr_list = {};
+  // The caller's version of `tets`: when nonzero and equal to the previous call's (same
+  // detector), the boundary faces found then are reused (their orientation and hashing are
+  // always redone from the positions). 0: found anew every call.
+  std::uint64_t topology = 0;
 };
 
 // Which tetrahedra a cell v is never tested against.
@@ -154,6 +158,8 @@ class Detector3 {
   std::vector<std::int32_t> own_offset_, own_list_, nbr_cursor_;
   surface::SortScratch<4> face_keys_;  // boundary_faces' scratch
   std::vector<surface::BoundaryFace> faces_;
+  std::uint64_t faces_topology_ = 0;  // the Mesh3::topology faces_ belong to (0: none)
+  bool faces_invalid_ = false;
   std::vector<std::array<std::int32_t, 3>> boundary_;   // outward oriented
   std::vector<std::uint32_t> tri_offset_, tri_items_, tri_cursor_;
   // Boundary triangles not in the grid (a corner beyond it, or a box over 512 grid cells):

@@ -143,6 +143,8 @@ class Simulation {
   // Set by every topological operation of the step (division, death, flips): the
   // adjacency must be rebuilt before it is used again.
   bool topology_changed_ = true;
+  uint64_t adjacency_version_ = 0;  // 2D: counts rebuild_adjacency() calls
+  uint64_t kernel_adjacency_ = ~uint64_t(0);  // the version the kernel's neighbour lists were built from
   diffusion::Operator operator_;
   std::vector<std::array<int32_t, 6>> triangle_entries_;  // each triangle's edges in operator_
   std::vector<double> before_physics_;  // positions (dim per slot) before the physics stage
@@ -194,6 +196,7 @@ class Simulation {
   std::vector<SimplexIndex> bad_tets_;
   diffusion::OperatorScratch3 operator3_scratch_;  // update_operator_3d's per-tetrahedron weights
   std::vector<uint8_t> chunk_flags_;                // stage_mesh_3d: chunks holding an inverted tetrahedron
+  uint64_t adjacency3_version_ = 0;                 // rebuilds of adj3_ (collision's Mesh3::topology)
   // --- end 3D ---
 };
 

@@ -21,6 +21,7 @@ using Clock = std::chrono::steady_clock;
 // step from the positions).
 void Simulation::rebuild_adjacency_3d() {
   adj3_.build(org_.complex, adj_, pool_.get());
+  ++adjacency3_version_;
   operator_.cells = static_cast<int>(adj_.cells());
   operator_.row_start.assign(adj_.row_start.begin(), adj_.row_start.end());
   operator_.neighbour.assign(adj_.neighbour.begin(), adj_.neighbour.end());
@@ -102,6 +103,7 @@ bool Simulation::stage_physics_3d() {
     collision::Mesh3 mesh{cx_, cy_, cz_, adj3_.tets};
     mesh.nbr_offset = adj_.row_start;  // the other corners of each cell's tetrahedra, sorted
     mesh.nbr_list = adj_.neighbour;
+    mesh.topology = adjacency3_version_;  // the boundary faces change only with the tetrahedra
     collider3_.runner = pool_.get();
     collision::resolve(collider3_, mesh, {cx_, cy_, cz_}, {cvx_, cvy_, cvz_}, cmass_);
   }

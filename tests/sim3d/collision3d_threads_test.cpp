@@ -78,3 +78,29 @@ TEST_CASE("3D detection on threads with the caller's neighbour CSR equals the se
     }
   }
 }
+
+TEST_CASE("3D detection reuses the boundary faces of an unchanged topology version, and only then", "[sim3d][collision3d]") {
+  test::TetBody b = overlapping(3);
+  collision::Detector3 fresh, cached;
+  collision::Mesh3 mesh{b.x, b.y, b.z, b.tets};
+  collision::Mesh3 versioned = mesh;
+  versioned.topology = 1;
+  REQUIRE(cached.detect(versioned) == fresh.detect(mesh));
+  REQUIRE_FALSE(fresh.contacts().empty());
+  // The same tetrahedra, moved cells (as between resolve rounds): the same contacts as anew.
+  for (std::size_t v = 0; v < b.size(); ++v) b.x[v] += 0.05 * std::sin(double(v));
+  CHECK(cached.detect(versioned) == fresh.detect(mesh));
+  // Other tetrahedra (the first 600 of the large part dropped: another surface, the overlap
+  // kept) under a new version: the faces are found anew.
+  const std::size_t before = cached.stats().boundary_triangles;
+  REQUIRE(before > 0);
+  test::TetBody fewer = b;
+  fewer.tets.erase(fewer.tets.begin(), fewer.tets.begin() + 600);
+  collision::Mesh3 other{fewer.x, fewer.y, fewer.z, fewer.tets};
+  collision::Mesh3 other_versioned = other;
+  other_versioned.topology = 2;
+  CHECK(cached.detect(other_versioned) == fresh.detect(other));
+  REQUIRE_FALSE(fresh.contacts().empty());
+  CHECK(cached.stats().boundary_triangles == fresh.stats().boundary_triangles);
+  CHECK(cached.stats().boundary_triangles != before);
+}

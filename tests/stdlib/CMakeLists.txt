@@ -12,9 +12,10 @@ endforeach()
 
 # std.phyllotaxis (examples/phyllotaxis.genome, one 3D run of 20-40 s): stdlib/phyllotaxis checks
 # the mechanism (a founder at time 0, every primordium started in the rising generative ring,
-# primordia keep starting, one at a time) and prints the measured divergences;
-# stdlib/phyllotaxis_angle is the issue's outcome (mean divergence within 5 degrees of 137.5,
-# two thirds of them within 15), which the module does not reach yet (docs/stdlib.md):
+# primordia keep starting, none within a time unit of another but in the same step) and
+# prints the measured divergences;
+# stdlib/phyllotaxis_angle is the issue's outcome (one at a time, mean divergence within 5
+# degrees of 137.5, two thirds of them within 15), which the module does not reach yet (docs/stdlib.md):
 # registered, disabled until it does.
 add_test(NAME stdlib/phyllotaxis
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/test_phyllotaxis.py

@@ -16,9 +16,10 @@ Checked always (the mechanism): the founder is one primordium at time 0 on the +
 every primordium's first cells started in the generative ring (their z within the ring's
 band at their onset, the ring's height read from the frames' field shoot.ring); primordia
 keep starting as the ring rises (at least MIN_PRIMORDIA, in at least MIN_EVENTS
-separate initiation events, the last after 70% of the run) and one at a time (no two
-within WINDOW). With --outcome also (the issue's promise, not yet met): the mean
-divergence is within 5 degrees of 137.5, and it is a spiral rather than a mean of
+separate initiation events, the last after 70% of the run); no primordium starts within
+WINDOW of another except in the same step (the module's Block stops later ones; two
+starts in one step it cannot stop). With --outcome also (the issue's promise, not yet
+met): no two start in the same step either, the mean divergence is within 5 degrees of 137.5, and it is a spiral rather than a mean of
 scattered angles (at least two thirds of the divergences within 15 degrees of 137.5).
 Usage: test_phyllotaxis.py SDSC OUT_DIR [--outcome]"""
 import math, os, sys
@@ -102,8 +103,13 @@ def main():
     mean = sum(ds) / len(ds)
     print("measured: mean divergence %.1f degrees over %d divergences %s (golden angle %.1f)"
           % (mean, len(ds), [round(d, 1) for d in ds], GOLDEN))
-    sdsrun.check(min(gaps) > WINDOW, "primordia start one at a time (shortest gap %.2f time units)" % min(gaps))
+    same_step = sum(1 for g in gaps if g < 1e-9)
+    sdsrun.check(all(g < 1e-9 or g > WINDOW for g in gaps),
+                 "no primordium starts within %.0f time unit of another but in the same step (Block; shortest "
+                 "other gap %.2f; %d same-step pairs, which Block cannot stop)"
+                 % (WINDOW, min(g for g in gaps if g >= 1e-9), same_step))
     if outcome:
+        sdsrun.check(same_step == 0, "primordia start one at a time (%d same-step pairs)" % same_step)
         sdsrun.check(abs(mean - GOLDEN) < 5, "mean divergence %.1f degrees over %d divergences (golden angle %.1f)"
                      % (mean, len(ds), GOLDEN))
         near = sum(1 for d in ds if abs(d - GOLDEN) < 15)

@@ -127,7 +127,7 @@ endif()
 # --- collision tests: spatial-hash detection vs an O(n²) reference, response, determinism ---
 add_executable(sds_collision_tests ${CMAKE_CURRENT_SOURCE_DIR}/collision/main.cpp
                ${CMAKE_CURRENT_SOURCE_DIR}/collision/collision_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/collision/alloc_count.cpp)
-target_link_libraries(sds_collision_tests PRIVATE sds_collision Catch2::Catch2)
+target_link_libraries(sds_collision_tests PRIVATE sds_collision sds_sim Catch2::Catch2)
 catch_discover_tests(sds_collision_tests PROPERTIES LABELS collision)
 # ... and through the real Simulation: two lobes pushed together (with and without the response),
 # valence and shape under random divisions (tests/collision/sim_*.cpp).

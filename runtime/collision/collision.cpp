@@ -62,7 +62,13 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
   const std::size_t nt = mesh.triangles.size();
   auto valid = [n](std::int32_t v) { return v >= 0 && static_cast<std::size_t>(v) < n; };
 
-  // --- connectivity: incident triangles (their vertices packed, for adjacency tests) ---
+  // --- connectivity: incident triangles (their vertices packed, for adjacency tests); kept
+  // while the caller says the topology is the one of the previous call ---
+  const bool same_topology = mesh.topology_version != 0 && mesh.topology_version == topology_version_ &&
+                             tri_offset_.size() == n + 1 && tri_triangles_ == nt;
+  topology_version_ = mesh.topology_version;
+  tri_triangles_ = nt;
+  if (!same_topology) {
   tri_offset_.assign(n + 1, 0);
   for (const auto& t : mesh.triangles)
     for (std::int32_t v : t)
@@ -76,6 +82,7 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
         std::int32_t* slot = &tri_list_[3 * std::size_t(bucket_cursor_[v]++)];
         slot[0] = t[0], slot[1] = t[1], slot[2] = t[2];
       }
+  }
 
   // --- boundary edges (normalised), their triangles' third vertices, tolerances, cell size ---
   edges_.clear();
@@ -163,21 +170,68 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
   };
 
   // --- triangles: boundary vertices inside a non-adjacent triangle ---
+  // In fixed chunks of triangles (on the runner's threads); each chunk lists its hits in
+  // triangle order and the chunks are merged in order, so every vertex gets the smallest
+  // triangle containing it, whatever the thread count. Most triangles lie inside the organism,
+  // away from every boundary vertex: an occupancy bitmap of the grid cells over the boundary
+  // vertices' box rejects them before any hashing.
+  std::int64_t oi0 = std::numeric_limits<std::int64_t>::max(), oj0 = oi0, oi1 = std::numeric_limits<std::int64_t>::min(), oj1 = oi1;
+  for (const Item& item : bucket_items_) {
+    oi0 = std::min(oi0, item.i), oi1 = std::max(oi1, item.i);
+    oj0 = std::min(oj0, item.j), oj1 = std::max(oj1, item.j);
+  }
+  const bool bitmap = !bucket_items_.empty() && static_cast<double>(oi1 - oi0 + 1) * static_cast<double>(oj1 - oj0 + 1) <= 1 << 24;
+  const std::int64_t ow = bitmap ? oi1 - oi0 + 1 : 0;
+  occupied_.assign(bitmap ? static_cast<std::size_t>(ow * (oj1 - oj0 + 1) + 63) / 64 : 0, 0);
+  if (bitmap)
+    for (const Item& item : bucket_items_) {
+      const auto bit = static_cast<std::size_t>((item.j - oj0) * ow + (item.i - oi0));
+      occupied_[bit >> 6] |= std::uint64_t(1) << (bit & 63);
+    }
+  // False when no boundary vertex's grid cell meets cells [i0, i1] x [j0, j1].
+  auto may_hold = [&](std::int64_t i0, std::int64_t j0, std::int64_t i1, std::int64_t j1) {
+    if (!bitmap) return true;
+    i0 = std::max(i0, oi0), i1 = std::min(i1, oi1), j0 = std::max(j0, oj0), j1 = std::min(j1, oj1);
+    for (std::int64_t j = j0; j <= j1; ++j)
+      for (std::int64_t i = i0; i <= i1; ++i) {
+        const auto bit = static_cast<std::size_t>((j - oj0) * ow + (i - oi0));
+        if (occupied_[bit >> 6] >> (bit & 63) & 1) return true;
+      }
+    return false;
+  };
   inside_tri_.assign(n, -1);
+  const std::size_t chunks = chunk_count(nt);
+  if (chunk_hits_.size() < chunks) chunk_hits_.resize(chunks);
+  chunk_tests_.assign(chunks, 0);
+  for_chunks(runner, chunks, [&](std::size_t chunk) {
+    const ChunkRange range = chunk_range(chunk, nt);
+    std::vector<std::array<std::int32_t, 2>>& hits = chunk_hits_[chunk];
+    hits.clear();
+    std::size_t tests = 0;
+    for (std::size_t ti = range.begin; ti < range.end; ++ti) {
+      const auto& t = mesh.triangles[ti];
+      if (!valid(t[0]) || !valid(t[1]) || !valid(t[2])) continue;
+      const double ax = mesh.x[t[0]], ay = mesh.y[t[0]], bx = mesh.x[t[1]], by = mesh.y[t[1]];
+      const double cx = mesh.x[t[2]], cy = mesh.y[t[2]];
+      const double x0 = std::min({ax, bx, cx}), y0 = std::min({ay, by, cy});
+      const double x1 = std::max({ax, bx, cx}), y1 = std::max({ay, by, cy});
+      if (std::abs(x0) < limit && std::abs(x1) < limit && std::abs(y0) < limit && std::abs(y1) < limit &&
+          !may_hold(cell_of(x0), cell_of(y0), cell_of(x1), cell_of(y1)))
+        continue;
+      for_vertices_in_box(x0, y0, x1, y1, [&](std::int32_t v) {
+        ++tests;
+        if (!in_triangle(mesh.x[v], mesh.y[v], ax, ay, bx, by, cx, cy)) return;
+        if (adjacent_or_self(v, t[0]) || adjacent_or_self(v, t[1]) || adjacent_or_self(v, t[2])) return;
+        hits.push_back({v, static_cast<std::int32_t>(ti)});
+      });
+    }
+    chunk_tests_[chunk] = tests;
+  });
   std::size_t tests = 0;
-  for (std::size_t ti = 0; ti < nt; ++ti) {
-    const auto& t = mesh.triangles[ti];
-    if (!valid(t[0]) || !valid(t[1]) || !valid(t[2])) continue;
-    const double ax = mesh.x[t[0]], ay = mesh.y[t[0]], bx = mesh.x[t[1]], by = mesh.y[t[1]];
-    const double cx = mesh.x[t[2]], cy = mesh.y[t[2]];
-    for_vertices_in_box(std::min({ax, bx, cx}), std::min({ay, by, cy}), std::max({ax, bx, cx}),
-                        std::max({ay, by, cy}), [&](std::int32_t v) {
-                          ++tests;
-                          if (inside_tri_[v] >= 0) return;  // triangles go in increasing index
-                          if (!in_triangle(mesh.x[v], mesh.y[v], ax, ay, bx, by, cx, cy)) return;
-                          if (adjacent_or_self(v, t[0]) || adjacent_or_self(v, t[1]) || adjacent_or_self(v, t[2])) return;
-                          inside_tri_[v] = static_cast<std::int32_t>(ti);
-                        });
+  for (std::size_t c = 0; c < chunks; ++c) {
+    tests += chunk_tests_[c];
+    for (const auto& [v, ti] : chunk_hits_[c])
+      if (inside_tri_[v] < 0) inside_tri_[v] = ti;  // triangles go in increasing index
   }
 
   // --- boundary edges: boundary vertices closer than their tolerance (not inside) ---

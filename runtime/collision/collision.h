@@ -19,6 +19,8 @@
 #include <span>
 #include <vector>
 
+#include "sim/parallel.h"
+
 namespace sds::collision {
 
 // The organism as plain arrays. Triangles may have either orientation (counter-clockwise is
@@ -29,6 +31,9 @@ struct Mesh {
   std::span<const double> radius;     // n cells, or empty (then only Params::tolerance counts)
   std::span<const std::array<std::int32_t, 2>> boundary_edges;
   std::span<const std::array<std::int32_t, 3>> triangles;
+  // The caller's count of topology changes: when it is not 0 and the same as in the previous
+  // detect() (and the cell and triangle counts are too), the triangle incidence is reused.
+  std::uint64_t topology_version = 0;
 };
 
 struct Params {
@@ -81,6 +86,8 @@ class Detector {
   const std::vector<Contact>& detect(const Mesh& mesh, const Params& params = {});
   const std::vector<Contact>& contacts() const { return contacts_; }
   const Stats& stats() const { return stats_; }
+  // Threads for the triangle tests (nullptr: serial; the same contacts either way).
+  ChunkRunner* runner = nullptr;
 
  private:
   bool adjacent_or_self(std::int32_t v, std::int32_t u) const;
@@ -89,6 +96,8 @@ class Detector {
 
   // Connectivity scratch (rebuilt each call).
   std::vector<std::int32_t> tri_offset_, tri_list_;  // cell -> incident triangles (CSR)
+  std::uint64_t topology_version_ = 0;               // the Mesh's, when tri_offset_ was built
+  std::size_t tri_triangles_ = 0;                    // and its triangle count
   std::vector<std::int32_t> component_;              // cell -> connected component root
   std::vector<std::array<std::int32_t, 2>> edges_;   // boundary edges, (min, max)
   std::vector<std::int32_t> edge_third_;             // third vertex of the edge's triangle
@@ -106,6 +115,9 @@ class Detector {
   std::size_t table_size_ = 0;
   double h_ = 1, inv_h_ = 1;
   // Per-vertex results.
+  std::vector<std::uint64_t> occupied_;  // grid cells holding a boundary vertex (bitmap)
+  std::vector<std::vector<std::array<std::int32_t, 2>>> chunk_hits_;  // (vertex, triangle) per chunk
+  std::vector<std::size_t> chunk_tests_;
   std::vector<std::int32_t> inside_tri_;
   std::vector<double> best_d_;
   std::vector<std::int32_t> best_e_;

@@ -21,6 +21,34 @@ void fit(std::vector<std::vector<T>>& v, size_t k, size_t n) {
   v.resize(k);
   for (auto& a : v) a.resize(n);
 }
+// body(i) for every i in [0, n), in fixed chunks on the runner's threads.
+template <class Body>
+void each(ChunkRunner* runner, size_t n, const Body& body) {
+  for_chunks(runner, chunk_count(n), [&](size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, n);
+    for (size_t i = r.begin; i < r.end; ++i) body(i);
+  });
+}
+
+// The smallest i in [0, n) with bad(i), or n if there is none: the chunks are scanned in
+// parallel and the first chunk with a hit decides (the same answer for any thread count).
+template <class Bad>
+size_t first_where(ChunkRunner* runner, size_t n, const Bad& bad) {
+  const size_t chunks = chunk_count(n);
+  std::vector<size_t> hit(chunks, n);
+  for_chunks(runner, chunks, [&](size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, n);
+    for (size_t i = r.begin; i < r.end; ++i)
+      if (bad(i)) {
+        hit[chunk] = i;
+        return;
+      }
+  });
+  for (size_t h : hit)
+    if (h < n) return h;
+  return n;
+}
+
 template <class P, class T>
 void pointers(std::vector<P>& out, std::vector<std::vector<T>>& v) {
   out.clear();
@@ -35,7 +63,7 @@ Simulation::Simulation(GenomeSpec genome, Organism organism, int threads)
       threads_(std::max(1, threads)) {
   org_.resize(genome_.proteins.size(), genome_.states.size(), genome_.genes.size());
   diffuser_.runner = pool_.get();
-  // With one thread the serial force pass is cheaper (same bits either way).
+  // With one thread the passes run inline (same bits either way).
   physics2_.runner = threads_ > 1 ? pool_.get() : nullptr;
 }
 
@@ -73,17 +101,21 @@ void Simulation::rebuild_adjacency() {
   operator_.neighbour.assign(adj_.neighbour.begin(), adj_.neighbour.end());
   diffusion::index_triangles_2d(adj_.triangles, operator_, triangle_entries_);
   topology_changed_ = false;
+  ++adjacency_version_;
 }
 
 void Simulation::accumulate_cell_volumes(std::vector<double>& v) const {
+  // Each cell's share of its simplices, gathered per cell (in its incidence order) so that
+  // the cells can be split over threads.
   const Complex& k = org_.complex;
-  v.assign(k.cell_slots(), 0.0);
-  double share = 1.0 / k.simplex_size();
-  for (SimplexIndex s = 0; s < k.simplex_slots(); ++s) {
-    if (!k.simplex_alive(s)) continue;
-    double a = std::fabs(k.signed_volume(s)) * share;
-    for (int j = 0; j < k.simplex_size(); ++j) v[k.simplex(s)[static_cast<size_t>(j)]] += a;
-  }
+  v.resize(k.cell_slots());
+  const double share = 1.0 / k.simplex_size();
+  each(pool_.get(), k.cell_slots(), [&](size_t c) {
+    double sum = 0;
+    if (k.alive(static_cast<CellIndex>(c)))
+      for (SimplexIndex s : k.incident(static_cast<CellIndex>(c))) sum += std::fabs(k.signed_volume(s)) * share;
+    v[c] = sum;
+  });
 }
 
 std::vector<double> Simulation::cell_volumes() const {
@@ -103,32 +135,43 @@ bool Simulation::stage_kernel() {
     rebuild_adjacency();
   if (dim == 3 && (topology_changed_ || adj_.cells() != k.cell_count())) rebuild_adjacency_3d();  // --- 3D ---
   for (auto* v : {&x_, &y_, &z_, &radius_}) v->resize(n);
-  boundary_.resize(n);
-  ids_.resize(n);
-  accumulate_cell_volumes(volume_);
-  nbr_begin_.resize(n + 1);
-  nbr_index_.clear();
-  nbr_begin_[0] = 0;
-  size_t next = 0;  // next compact cell (live cells in slot order)
-  for (CellIndex c = 0; c < n; ++c) {
-    if (k.alive(c)) {
-      const double* p = k.position_data(c);
-      x_[c] = p[0];
-      y_[c] = p[1];
-      z_[c] = dim == 3 ? p[2] : 0.0;
-      radius_[c] = k.radius(c);
-      ids_[c] = k.id(c);
-      // adj_ is the 2D or the 3D (adjacency3d) connectivity: the same compact arrays.
-      const size_t i = next++;
-      boundary_[c] = adj_.on_boundary[i];
-      for (int32_t e = adj_.row_start[i]; e < adj_.row_start[i + 1]; ++e)
-        nbr_index_.push_back(static_cast<int32_t>(adj_.live[static_cast<size_t>(adj_.neighbour[static_cast<size_t>(e)])]));
-    } else {
+  // Positions and radii change every step (parallel copy); ids, boundary flags and the
+  // neighbour lists only when the connectivity was rebuilt (always in 3D).
+  each(pool_.get(), n, [&](size_t slot) {
+    const auto c = static_cast<CellIndex>(slot);
+    if (!k.alive(c)) {
       x_[c] = y_[c] = z_[c] = radius_[c] = 0;
-      ids_[c] = 0;
-      boundary_[c] = 0;
+      return;
     }
-    nbr_begin_[c + 1] = static_cast<int32_t>(nbr_index_.size());
+    const double* p = k.position_data(c);
+    x_[c] = p[0];
+    y_[c] = p[1];
+    z_[c] = dim == 3 ? p[2] : 0.0;
+    radius_[c] = k.radius(c);
+  });
+  accumulate_cell_volumes(volume_);
+  if (dim == 3 || kernel_adjacency_ != adjacency_version_ || nbr_begin_.size() != n + 1) {
+    kernel_adjacency_ = adjacency_version_;
+    boundary_.resize(n);
+    ids_.resize(n);
+    nbr_begin_.resize(n + 1);
+    nbr_index_.clear();
+    nbr_begin_[0] = 0;
+    size_t next = 0;  // next compact cell (live cells in slot order)
+    for (CellIndex c = 0; c < n; ++c) {
+      if (k.alive(c)) {
+        ids_[c] = k.id(c);
+        // adj_ is the 2D or the 3D (adjacency3d) connectivity: the same compact arrays.
+        const size_t i = next++;
+        boundary_[c] = adj_.on_boundary[i];
+        for (int32_t e = adj_.row_start[i]; e < adj_.row_start[i + 1]; ++e)
+          nbr_index_.push_back(static_cast<int32_t>(adj_.live[static_cast<size_t>(adj_.neighbour[static_cast<size_t>(e)])]));
+      } else {
+        ids_[c] = 0;
+        boundary_[c] = 0;
+      }
+      nbr_begin_[c + 1] = static_cast<int32_t>(nbr_index_.size());
+    }
   }
   size_t P = genome_.proteins.size(), S = genome_.states.size(), G = genome_.genes.size(), F = genome_.fields.size();
   fit(gene_out_, G, n);
@@ -201,9 +244,8 @@ bool Simulation::stage_kernel() {
   });
   for (size_t g = 0; g < G; ++g) {
     const std::vector<double>& a = gene_out_[g];
-    for (CellIndex c = 0; c < n; ++c)
-      if (!std::isfinite(a[c]) && k.alive(c))
-        return fail("kernel", "gene '" + genome_.genes[g] + "' has a non-finite activity", c);
+    const size_t c = first_where(pool_.get(), n, [&](size_t i) { return !std::isfinite(a[i]) && k.alive(static_cast<CellIndex>(i)); });
+    if (c < n) return fail("kernel", "gene '" + genome_.genes[g] + "' has a non-finite activity", static_cast<int64_t>(c));
   }
   // This step's activities are what gene names read next step.
   for (size_t g = 0; g < G; ++g) org_.gene[g].swap(gene_out_[g]);
@@ -224,11 +266,11 @@ bool Simulation::stage_proteins() {
     const size_t n = adj_.cells();
     cx_.resize(n);
     cy_.resize(n);
-    for (size_t i = 0; i < n; ++i) {
+    each(pool_.get(), n, [&](size_t i) {
       const double* p = k.position_data(adj_.live[i]);
       cx_[i] = p[0];
       cy_[i] = p[1];
-    }
+    });
     const auto t0 = Clock::now();
     diffusion::update_operator_2d(cx_, cy_, adj_.triangles, operator_, triangle_entries_);
     diffusion_stats_.update_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
@@ -237,17 +279,20 @@ bool Simulation::stage_proteins() {
     const GenomeSpec::Protein& spec = genome_.proteins[p];
     std::vector<double>& P = org_.protein[p];
     const std::vector<double>& rate = rate_[p];
-    for (CellIndex c = 0; c < k.cell_slots(); ++c)
-      if (!std::isfinite(rate[c]) && k.alive(c))
-        return fail("proteins", "protein '" + spec.name + "' has a non-finite rate", c);
+    const size_t bad = first_where(pool_.get(), k.cell_slots(), [&](size_t c) {
+      return !std::isfinite(rate[c]) && k.alive(static_cast<CellIndex>(c));
+    });
+    if (bad < k.cell_slots())
+      return fail("proteins", "protein '" + spec.name + "' has a non-finite rate", static_cast<int64_t>(bad));
     if (spec.diffusion == 0 && spec.decay == 0) {
-      for (CellIndex c = 0; c < k.cell_slots(); ++c)
-        if (k.alive(c)) P[c] = std::min(1.0, std::max(0.0, P[c] + dt * rate[c]));
+      each(pool_.get(), k.cell_slots(), [&](size_t c) {
+        if (k.alive(static_cast<CellIndex>(c))) P[c] = std::min(1.0, std::max(0.0, P[c] + dt * rate[c]));
+      });
       continue;
     }
     const size_t n = adj_.cells();
     cvalue_.resize(n);
-    for (size_t i = 0; i < n; ++i) cvalue_[i] = P[adj_.live[i]] + dt * rate[adj_.live[i]];
+    each(pool_.get(), n, [&](size_t i) { cvalue_[i] = P[adj_.live[i]] + dt * rate[adj_.live[i]]; });
     const auto t0 = Clock::now();
     const diffusion::StepReport report = diffuser_.step(operator_, cvalue_, {}, {spec.diffusion, spec.decay}, dt);
     diffusion_stats_.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
@@ -256,11 +301,10 @@ bool Simulation::stage_proteins() {
     ++diffusion_stats_.solves;
     diffusion_stats_.worst_residual = std::max(diffusion_stats_.worst_residual, report.residual);
     if (!(report.residual <= DiffusionStats::kUnconverged)) ++diffusion_stats_.unconverged;
-    for (size_t i = 0; i < n; ++i) {
-      if (!std::isfinite(cvalue_[i]))
-        return fail("proteins", "protein '" + spec.name + "' became non-finite in diffusion", adj_.live[i]);
-      P[adj_.live[i]] = cvalue_[i];  // the solver leaves it in [0, 1]
-    }
+    const size_t bad_value = first_where(pool_.get(), n, [&](size_t i) { return !std::isfinite(cvalue_[i]); });
+    if (bad_value < n)
+      return fail("proteins", "protein '" + spec.name + "' became non-finite in diffusion", adj_.live[bad_value]);
+    each(pool_.get(), n, [&](size_t i) { P[adj_.live[i]] = cvalue_[i]; });  // the solver leaves it in [0, 1]
   }
   return true;
 }
@@ -268,15 +312,19 @@ bool Simulation::stage_proteins() {
 // --- 3. growth: dr/dt from active genes; mass follows volume ---
 bool Simulation::stage_growth() {
   Complex& k = org_.complex;
-  for (CellIndex c = 0; c < k.cell_slots(); ++c) {
-    if (!k.alive(c)) continue;
-    double g = growth_[c];
-    if (!std::isfinite(g)) return fail("growth", "non-finite growth rate", c);
-    double r = std::max(1e-3, k.radius(c) + genome_.dt * g);
+  const size_t n = k.cell_slots();
+  const size_t bad = first_where(pool_.get(), n, [&](size_t c) {
+    return k.alive(static_cast<CellIndex>(c)) && !std::isfinite(growth_[c]);
+  });
+  if (bad < n) return fail("growth", "non-finite growth rate", static_cast<int64_t>(bad));
+  each(pool_.get(), n, [&](size_t slot) {
+    const auto c = static_cast<CellIndex>(slot);
+    if (!k.alive(c)) return;
+    const double r = std::max(1e-3, k.radius(c) + genome_.dt * growth_[c]);
     k.set_radius(c, r);
     org_.mass[c] = cell_mass(k.dim(), r);
     org_.age[c] += genome_.dt;
-  }
+  });
   return true;
 }
 
@@ -358,7 +406,7 @@ bool Simulation::stage_physics() {
   if (topology_changed_) rebuild_adjacency();
   const size_t n = adj_.cells();
   for (auto* v : {&cx_, &cy_, &cvx_, &cvy_, &cmass_, &cradius_, &cfx_, &cfy_}) v->resize(n);
-  for (size_t i = 0; i < n; ++i) {
+  each(pool_.get(), n, [&](size_t i) {
     CellIndex c = adj_.live[i];
     const double* p = k.position_data(c);
     cx_[i] = p[0];
@@ -370,7 +418,7 @@ bool Simulation::stage_physics() {
     // Cells born this step have no kernel output yet: no active force.
     cfx_[i] = c < move_[0].size() && std::isfinite(move_[0][c]) ? move_[0][c] : 0.0;
     cfy_[i] = c < move_[1].size() && std::isfinite(move_[1][c]) ? move_[1][c] : 0.0;
-  }
+  });
   const size_t coordinates = k.cell_slots() * 2;
   before_physics_.resize(coordinates);
   if (coordinates) std::copy(k.position_data(0), k.position_data(0) + coordinates, before_physics_.begin());
@@ -387,19 +435,20 @@ bool Simulation::stage_physics() {
   // Collisions: boundary cells that entered a non-adjacent part of the
   // organism are pushed back out (momentum-conserving, spatial hashing).
   if (genome_.collisions && !adj_.boundary_edges.empty()) {
-    collision::Mesh mesh{cx_, cy_, cradius_, adj_.boundary_edges, adj_.triangles};
+    collision::Mesh mesh{cx_, cy_, cradius_, adj_.boundary_edges, adj_.triangles, adjacency_version_};
+    collider_.runner = pool_.get();
     collision::resolve(collider_, mesh, cx_, cy_, cvx_, cvy_, cmass_);
   }
-  for (size_t i = 0; i < n; ++i) {
-    if (!std::isfinite(cx_[i]) || !std::isfinite(cy_[i]))
-      return fail("physics", "a cell's position became non-finite (numerical blow-up)", adj_.live[i]);
+  const size_t blown = first_where(pool_.get(), n, [&](size_t i) { return !std::isfinite(cx_[i]) || !std::isfinite(cy_[i]); });
+  if (blown < n) return fail("physics", "a cell's position became non-finite (numerical blow-up)", adj_.live[blown]);
+  each(pool_.get(), n, [&](size_t i) {
     CellIndex c = adj_.live[i];
     double* p = k.position_data(c);
     p[0] = cx_[i];
     p[1] = cy_[i];
     org_.velocity[2 * c] = cvx_[i];
     org_.velocity[2 * c + 1] = cvy_[i];
-  }
+  });
   return true;
 }
 
@@ -436,10 +485,14 @@ double Simulation::elastic_energy() const {
 bool Simulation::stage_mesh() {
   Complex& k = org_.complex;
   if (k.dim() == 3) return stage_mesh_3d();  // --- 3D ---
-  auto inverted = [&] {
+  auto inverted = [&] {  // a parallel scan for the first, then the list in slot order
     std::vector<SimplexIndex> bad;
-    for (SimplexIndex s = 0; s < k.simplex_slots(); ++s)
-      if (k.simplex_alive(s) && !(k.signed_volume(s) > 0)) bad.push_back(s);
+    const size_t slots = k.simplex_slots();
+    auto is_bad = [&](size_t s) {
+      return k.simplex_alive(static_cast<SimplexIndex>(s)) && !(k.signed_volume(static_cast<SimplexIndex>(s)) > 0);
+    };
+    for (size_t s = first_where(pool_.get(), slots, is_bad); s < slots; ++s)
+      if (is_bad(s)) bad.push_back(static_cast<SimplexIndex>(s));
     return bad;
   };
   std::vector<SimplexIndex> bad = inverted();

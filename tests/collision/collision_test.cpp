@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include "meshes.h"
+#include "sim/thread_pool.h"
 
 #include <atomic>
 #include <chrono>
@@ -262,6 +263,36 @@ TEST_CASE("the hash agrees with the O(n^2) reference on random configurations", 
   std::printf("random configurations: 150 meshes, %zu contacts (%zu inside) equal to the reference\n", compared,
               inside);
   CHECK(inside > 100);
+}
+
+TEST_CASE("threads and a reused triangle incidence give the same contacts", "[collision]") {
+  // Two 60 x 60 grids overlapping by about one column: 13,924 triangles, four chunks.
+  Body m;
+  test::add_grid(m, 60, 60, 1.0, 0, 0);
+  test::add_grid(m, 60, 60, 1.0, 58.4, 0.3);
+  REQUIRE(m.triangles.size() > 3 * 4096);
+  Detector serial;
+  const std::vector<Contact> want = serial.detect(m.mesh());
+  REQUIRE(want.size() > 60);
+  check_against_reference(m, {});
+  ThreadPool pool(3);
+  Detector threaded;
+  threaded.runner = &pool;
+  CHECK(threaded.detect(m.mesh()) == want);
+  CHECK(threaded.stats().candidate_tests == serial.stats().candidate_tests);
+  // The caller's topology version: the incidence of the first call serves the second, after
+  // the second grid moved (same topology, other positions), exactly as a fresh detector.
+  collision::Mesh versioned = m.mesh();
+  versioned.topology_version = 7;
+  threaded.detect(versioned);
+  for (int i = 0; i < m.size(); ++i)
+    if (m.part[static_cast<std::size_t>(i)] == 1) m.x[static_cast<std::size_t>(i)] -= 0.5;
+  versioned = m.mesh();
+  versioned.topology_version = 7;
+  const std::vector<Contact> moved = threaded.detect(versioned);
+  Detector fresh;
+  CHECK(moved == fresh.detect(m.mesh()));
+  CHECK(moved.size() > want.size());
 }
 
 TEST_CASE("a warm detector does not allocate", "[collision]") {

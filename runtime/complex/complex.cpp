@@ -102,15 +102,16 @@ void Complex::replace_simplices(const SimplexIndex* removed, std::size_t nr, con
   for (std::size_t i = 0; i < nr; ++i) {
     const SimplexIndex s = removed[i];
     if (!simplex_alive(s)) continue;  // as remove_simplex: a dead (or repeated) slot is skipped
-    for (int k = 0; k < simplex_size(); ++k)
-      if (simplex_[s][k] < incidence_.size()) touched_.push_back(simplex_[s][k]);
+    for (int k = 0; k < simplex_size(); ++k) {
+      const CellIndex c = simplex_[s][k];  // each touched cell once (a star has a few dozen)
+      if (c < incidence_.size() && std::find(touched_.begin(), touched_.end(), c) == touched_.end())
+        touched_.push_back(c);
+    }
     simplex_[s].fill(kNone);
     free_simplices_.push_back(s);
     gone_.push_back(s);
     --simplex_count_;
   }
-  std::sort(touched_.begin(), touched_.end());
-  touched_.erase(std::unique(touched_.begin(), touched_.end()), touched_.end());
   for (CellIndex c : touched_) {
     auto& inc = incidence_[c];
     inc.erase(std::remove_if(inc.begin(), inc.end(),

@@ -151,7 +151,7 @@ bool Simulation::stage_mesh_3d() {
   if (!bad.empty()) {
     Complex before_flips = k;
     topology_changed_ = true;
-    topo3d::repair_inverted(k);
+    topo3d::repair_inverted(k, 3, pool_.get());
     find_inverted();
     if (!bad.empty()) {
       k = std::move(before_flips);

@@ -299,12 +299,23 @@ double flip_quality_added(const Complex& k, const Flip& f) {
 
 }  // namespace
 
-int repair_inverted(Complex& k, int max_passes) {
+int repair_inverted(Complex& k, int max_passes, ChunkRunner* runner) {
   std::vector<SimplexIndex> bad;
+  // In slot order, from fixed chunks of slots (each lists its own; concatenated in order).
+  thread_local std::vector<std::vector<SimplexIndex>> chunk_bad;
   auto collect = [&] {
     bad.clear();
-    for (SimplexIndex s = 0; s < k.simplex_slots(); ++s)
-      if (k.simplex_alive(s) && !detail::well_shaped(k, k.simplex(s))) bad.push_back(s);
+    const std::size_t slots = k.simplex_slots(), chunks = chunk_count(slots);
+    if (chunk_bad.size() < chunks) chunk_bad.resize(chunks);
+    std::vector<std::vector<SimplexIndex>>& lists = chunk_bad;
+    for_chunks(runner, chunks, [&](std::size_t c) {
+      const ChunkRange r = chunk_range(c, slots);
+      lists[c].clear();
+      for (std::size_t s = r.begin; s < r.end; ++s)
+        if (k.simplex_alive(SimplexIndex(s)) && !detail::well_shaped(k, k.simplex(SimplexIndex(s))))
+          lists[c].push_back(SimplexIndex(s));
+    });
+    for (std::size_t c = 0; c < chunks; ++c) bad.insert(bad.end(), lists[c].begin(), lists[c].end());
   };
   collect();
   for (int pass = 0; pass < max_passes && !bad.empty(); ++pass) {

@@ -113,7 +113,8 @@ double move(Complex& k, CellIndex c, const Eigen::Vector3d& dir, double distance
 // Removes flattened or inverted tetrahedra (signed volume not well shaped) by flips whose new
 // tetrahedra are well shaped (3-2 on their edges, 2-3 on their faces, 4-4). Returns the number
 // of such tetrahedra left (the caller then restores positions, as the 2D mesh stage does).
-int repair_inverted(Complex& k, int max_passes = 3);
+// The scans of every tetrahedron run in fixed chunks on `runner` (the same flips for any count).
+int repair_inverted(Complex& k, int max_passes = 3, ChunkRunner* runner = nullptr);
 
 // --- death (the seed's Figure 27) ---
 // Internal cell: flips (3-2 on its edges with three tetrahedra around them, else 2-3 on faces

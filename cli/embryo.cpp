@@ -141,8 +141,37 @@ std::optional<Complex> embryo_3d(const model::Shape& s, std::string* error) {
 }
 }  // namespace
 
+bool resolve_shape(model::Shape& s, const std::vector<double>& params, std::string* error) {
+  static const char* const kSize[3] = {"first size", "second size", "third size"};
+  double* sizes[3] = {&s.a, &s.b, &s.c};
+  for (int k = 0; k < 3; ++k) {
+    if (s.size_expr[static_cast<size_t>(k)].op == model::Op::Const) continue;  // no param in it
+    const double v = model::eval_const(s.size_expr[static_cast<size_t>(k)], params);
+    if (!(v > 0) || !std::isfinite(v)) {
+      *error = std::string("the ") + model::to_string(s.kind) + "'s " + kSize[k] + " is " + std::to_string(v) +
+               " with these params; it must be > 0";
+      return false;
+    }
+    *sizes[k] = v;
+  }
+  if (s.cells_expr.op != model::Op::Const) {
+    const double v = model::eval_const(s.cells_expr, params);
+    if (!(v >= 1) || std::floor(v) != v || v > 1e9) {
+      *error = std::string("the ") + model::to_string(s.kind) + "'s cells is " + std::to_string(v) +
+               " with these params; it must be a whole number in [1, 1000000000]";
+      return false;
+    }
+    s.cells = static_cast<int64_t>(v);
+  }
+  return true;
+}
+
 std::optional<Organism> make_embryo(const model::Model& m, const std::vector<double>& params, std::string* error) {
-  const model::Shape& s = m.shape;
+  return make_embryo(m, m.shape, params, error);
+}
+
+std::optional<Organism> make_embryo(const model::Model& m, const model::Shape& s, const std::vector<double>& params,
+                                    std::string* error) {
   // A count beyond world.max_cells would fail after the mesher's work (hours for 10^9 cells):
   // refuse it first, as the run's max_cells failure (spec §7, exit 3).
   if (s.cells > m.world.max_cells) {

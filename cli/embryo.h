@@ -14,6 +14,12 @@ namespace sds {
 // Builds the embryo with the given parameter values; nullopt with *error set
 // when the shape cannot be built.
 std::optional<Organism> make_embryo(const model::Model& m, const std::vector<double>& params, std::string* error);
+// The same with another shape (the genome's, resolved by resolve_shape() for a run).
+std::optional<Organism> make_embryo(const model::Model& m, const model::Shape& shape, const std::vector<double>& params,
+                                    std::string* error);
+// The shape's sizes and cell count evaluated with the run's params (`--set`): the checked
+// model folded them with the params' defaults. False with *error when a value is out of range.
+bool resolve_shape(model::Shape& shape, const std::vector<double>& params, std::string* error);
 
 // Evaluates a field at a point and time (fields read x, y, z, time, params, fields).
 double eval_field(const model::Model& m, size_t field, const double pos[3], double time,

@@ -3,6 +3,7 @@
 // set-up (params, world, embryo) consume it. No AST node survives in here.
 #pragma once
 #include <cstdint>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -133,6 +134,11 @@ struct Shape {
   int64_t cells = 0;
   std::string mesh_path;  // resolved relative to the genome
   SourceRange range;
+  // The checked argument expressions (a, b, c, cells; Const 0 where absent, cells Const of
+  // its default): a, b, c and cells above are them folded with the params' defaults, a run
+  // evaluates them again with its own params (`sdsc run --set`).
+  std::array<Expr, 3> size_expr;
+  Expr cells_expr;
 };
 
 enum class EmbryoRuleKind { Tissue, SetState, SetProtein };

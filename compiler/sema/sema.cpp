@@ -1338,6 +1338,8 @@ class Sema {
       Expr x = check(v, env, Ctx::Const, Type::Number);
       if (!expect(x, Type::Number, "'" + names[k] + "'")) continue;
       double d = eval_const(x);
+      if (is_cells) out.cells_expr = x;
+      else if (k < 3) out.size_expr[k] = x;
       if (is_cells) {
         if (!(d >= 1) || std::floor(d) != d)
           diags_.error(v.range, "'cells' must be a whole number >= 1, not " + num(d));
@@ -1353,7 +1355,11 @@ class Sema {
     out.a = vals[0];
     out.b = vals[1];
     out.c = vals[2];
-    if (out.cells == 0) out.cells = dims == 3 ? 1000 : 400;
+    if (out.cells == 0) {
+      out.cells = dims == 3 ? 1000 : 400;
+      out.cells_expr = Expr{};
+      out.cells_expr.value = static_cast<double>(out.cells);
+    }
   }
 
   // "a, b, c" or, with a conjunction, "a, b and c".

@@ -106,4 +106,13 @@ open(blocker, "w").write("not a directory")
 p = run(g, blocker, expect=3)
 assert "output" in p.stderr or "cannot" in p.stderr, p.stderr
 print("failures: ok")
+
+# 4. --set reaches the embryo's shape: segmentation's `cells` param sizes its rect.
+seg = os.path.join(ROOT, "examples", "segmentation.genome")
+def cells_after(out, *args):
+    p = run(seg, os.path.join(WORK, out), "--steps", "1", "--format", "csv", *args)
+    return int(re.search(r"(\d+) cells", p.stdout + p.stderr).group(1))
+default, more = cells_after("seg_default"), cells_after("seg_more", "--set", "cells=2400")
+assert abs(default - 600) <= 0.05 * 600 and abs(more - 2400) <= 0.05 * 2400, (default, more)
+print(f"--set cells: {default} cells by default, {more} with cells=2400")
 print("run_2d: ok")

@@ -98,7 +98,7 @@ endforeach()
 # --- runtime tests: the complex, 2D topology, property tests (validate() after every op) ---
 file(GLOB SDS_RUNTIME_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/runtime/*.cpp)
 add_executable(sds_runtime_tests ${SDS_RUNTIME_TEST_SOURCES})
-target_link_libraries(sds_runtime_tests PRIVATE sds_topology sds_mesh Catch2::Catch2)
+target_link_libraries(sds_runtime_tests PRIVATE sds_topology sds_mesh sds_sim Catch2::Catch2)
 catch_discover_tests(sds_runtime_tests PROPERTIES LABELS runtime)
 # 2D division throughput benchmark (not a test): build/tests/sds_bench_divide2d [repeats].
 add_executable(sds_bench_divide2d ${CMAKE_CURRENT_SOURCE_DIR}/runtime/bench/bench_divide2d.cpp)

@@ -526,7 +526,7 @@ bool Simulation::stage_mesh() {
   // exchange for the cells with an active force this step, valence bounds, and Delaunay flips
   // with hysteresis on the edges of moving cells. Every flip makes positive triangles only.
   const size_t move_slots = std::min(move_[0].size(), move_[1].size());
-  const topo2d::MaintenanceReport maintenance = topo2d::maintain(k, move_[0].data(), move_[1].data(), move_slots);
+  const topo2d::MaintenanceReport maintenance = topo2d::maintain(k, move_[0].data(), move_[1].data(), move_slots, {}, pool_.get());
   if (maintenance.inverted_flips + maintenance.move_flips + maintenance.flat_flips + maintenance.valence_flips +
           maintenance.delaunay_flips > 0)
     topology_changed_ = true;

@@ -3,6 +3,7 @@
 #include "topology/topology2d.h"
 
 #include "topology/edge_star.h"
+#include "sim/parallel.h"
 
 #include <algorithm>
 #include <array>
@@ -254,6 +255,11 @@ struct FoldScratch {
   std::vector<std::array<CellIndex, 2>> edges, by_end;  // boundary edges (from, to), sorted by from / to
   std::vector<std::size_t> candidates;
   std::vector<Eigen::Vector2d> poly, poly_next;  // unfold: the kernel polygon being clipped
+  struct Chunk {  // maintain()'s triangle pass, per chunk of triangle slots
+    std::vector<Edge> work;
+    std::vector<SimplexIndex> bad, flat;
+  };
+  std::vector<Chunk> chunks;
 };
 
 FoldScratch& fold_scratch() {
@@ -456,7 +462,7 @@ int repair_inverted(Complex& k) {
 }
 
 MaintenanceReport maintain(Complex& k, const double* move_x, const double* move_y, std::size_t move_slots,
-                           const ValenceBounds& bounds) {
+                           const ValenceBounds& bounds, ChunkRunner* runner) {
   MaintenanceReport r;
   std::vector<Edge> work;
   std::vector<SimplexIndex> bad, flat;
@@ -464,25 +470,54 @@ MaintenanceReport maintain(Complex& k, const double* move_x, const double* move_
   // the tails minus the heads sum to zero around a cycle and to first - last along a path
   // (distinct cells), so a non-zero sum marks a boundary cell (the complex is valid here).
   FoldScratch& fw = fold_scratch();
-  fw.link_sum.assign(k.cell_slots(), 0);
-  // One pass over the triangles: inverted ones, flat ones, and the edges opposite an obtuse
-  // angle (the only candidates for the Delaunay test).
-  const double s2 = std::sin(kFlatAngle) * std::sin(kFlatAngle);
-  for (SimplexIndex s = 0; s < k.simplex_slots(); ++s) {
-    if (!k.simplex_alive(s)) continue;
-    const Simplex& t = k.simplex(s);
-    for (int i = 0; i < 3; ++i) fw.link_sum[t[i]] += std::uint64_t(t[(i + 1) % 3]) - std::uint64_t(t[(i + 2) % 3]);
-    const Eigen::Vector2d a = k.pos2(t[0]), b = k.pos2(t[1]), c = k.pos2(t[2]);
-    const Eigen::Vector2d u = b - a, v = c - a, w = c - b;
-    const double cr = cross(u, v);
-    if (!(cr > 0)) {
-      bad.push_back(s);
-      continue;
+  // Gathered per cell (integer sums: the same for any order), in fixed chunks on the runner.
+  const std::size_t cells = k.cell_slots(), slots = k.simplex_slots();
+  fw.link_sum.resize(cells);
+  for_chunks(runner, chunk_count(cells), [&](std::size_t chunk) {
+    const ChunkRange range = chunk_range(chunk, cells);
+    for (std::size_t c = range.begin; c < range.end; ++c) {
+      std::uint64_t sum = 0;
+      if (k.alive(static_cast<CellIndex>(c)))
+        for (SimplexIndex s : k.incident(static_cast<CellIndex>(c))) {
+          const Simplex& t = k.simplex(s);
+          const int i = t[0] == c ? 0 : t[1] == c ? 1 : 2;
+          sum += std::uint64_t(t[(i + 1) % 3]) - std::uint64_t(t[(i + 2) % 3]);
+        }
+      fw.link_sum[c] = sum;
     }
-    if (u.dot(v) < 0) work.emplace_back(t[1], t[2]);
-    if (u.dot(w) > 0) work.emplace_back(t[2], t[0]);
-    if (v.dot(w) < 0) work.emplace_back(t[0], t[1]);
-    if (cr * cr < s2 * two_longest(u.squaredNorm(), v.squaredNorm(), w.squaredNorm())) flat.push_back(s);
+  });
+  // One pass over the triangles: inverted ones, flat ones, and the edges opposite an obtuse
+  // angle (the only candidates for the Delaunay test); per chunk, then joined in chunk order
+  // (the lists of a serial pass).
+  const double s2 = std::sin(kFlatAngle) * std::sin(kFlatAngle);
+  const std::size_t triangle_chunks = chunk_count(slots);
+  if (fw.chunks.size() < triangle_chunks) fw.chunks.resize(triangle_chunks);
+  for_chunks(runner, triangle_chunks, [&](std::size_t chunk) {
+    FoldScratch::Chunk& out = fw.chunks[chunk];
+    out.work.clear(), out.bad.clear(), out.flat.clear();
+    const ChunkRange range = chunk_range(chunk, slots);
+    for (std::size_t slot = range.begin; slot < range.end; ++slot) {
+      const auto s = static_cast<SimplexIndex>(slot);
+      if (!k.simplex_alive(s)) continue;
+      const Simplex& t = k.simplex(s);
+      const Eigen::Vector2d a = k.pos2(t[0]), b = k.pos2(t[1]), c = k.pos2(t[2]);
+      const Eigen::Vector2d u = b - a, v = c - a, w = c - b;
+      const double cr = cross(u, v);
+      if (!(cr > 0)) {
+        out.bad.push_back(s);
+        continue;
+      }
+      if (u.dot(v) < 0) out.work.emplace_back(t[1], t[2]);
+      if (u.dot(w) > 0) out.work.emplace_back(t[2], t[0]);
+      if (v.dot(w) < 0) out.work.emplace_back(t[0], t[1]);
+      if (cr * cr < s2 * two_longest(u.squaredNorm(), v.squaredNorm(), w.squaredNorm())) out.flat.push_back(s);
+    }
+  });
+  for (std::size_t chunk = 0; chunk < triangle_chunks; ++chunk) {
+    const FoldScratch::Chunk& out = fw.chunks[chunk];
+    work.insert(work.end(), out.work.begin(), out.work.end());
+    bad.insert(bad.end(), out.bad.begin(), out.bad.end());
+    flat.insert(flat.end(), out.flat.begin(), out.flat.end());
   }
   // (1) Inverted triangles.
   if (!bad.empty()) r.inverted_flips = repair_inverted(k, bad, &work);

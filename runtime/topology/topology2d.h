@@ -3,6 +3,7 @@
 #pragma once
 
 #include "complex/complex.h"
+#include "sim/parallel.h"
 
 #include <Eigen/Core>
 
@@ -163,8 +164,11 @@ struct MaintenanceReport {
 // kMoveSlack hysteresis on edges of moving cells; finally the local fold crossings left are
 // counted (folds_left). Deterministic; cost is one pass over the triangles and one over the
 // cell slots, plus work proportional to the boundary and to the flips.
+// The scans over every cell and triangle run in fixed chunks on `runner` when there is one
+// (the same result for any thread count).
 MaintenanceReport maintain(Complex& k, const double* move_x = nullptr, const double* move_y = nullptr,
-                           std::size_t move_slots = 0, const ValenceBounds& bounds = {});
+                           std::size_t move_slots = 0, const ValenceBounds& bounds = {},
+                           ChunkRunner* runner = nullptr);
 
 // Geometric tolerance used by every operation: a new triangle must have area at least
 // kMinRelativeArea times its longest edge squared.

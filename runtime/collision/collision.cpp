@@ -69,19 +69,19 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
   topology_version_ = mesh.topology_version;
   tri_triangles_ = nt;
   if (!same_topology) {
-  tri_offset_.assign(n + 1, 0);
-  for (const auto& t : mesh.triangles)
-    for (std::int32_t v : t)
-      if (valid(v)) ++tri_offset_[v + 1];
-  for (std::size_t i = 0; i < n; ++i) tri_offset_[i + 1] += tri_offset_[i];
-  tri_list_.resize(3 * std::size_t(tri_offset_[n]));
-  bucket_cursor_.assign(tri_offset_.begin(), tri_offset_.end() - 1);
-  for (const auto& t : mesh.triangles)
-    for (std::int32_t v : t)
-      if (valid(v)) {
-        std::int32_t* slot = &tri_list_[3 * std::size_t(bucket_cursor_[v]++)];
-        slot[0] = t[0], slot[1] = t[1], slot[2] = t[2];
-      }
+    tri_offset_.assign(n + 1, 0);
+    for (const auto& t : mesh.triangles)
+      for (std::int32_t v : t)
+        if (valid(v)) ++tri_offset_[v + 1];
+    for (std::size_t i = 0; i < n; ++i) tri_offset_[i + 1] += tri_offset_[i];
+    tri_list_.resize(3 * std::size_t(tri_offset_[n]));
+    bucket_cursor_.assign(tri_offset_.begin(), tri_offset_.end() - 1);
+    for (const auto& t : mesh.triangles)
+      for (std::int32_t v : t)
+        if (valid(v)) {
+          std::int32_t* slot = &tri_list_[3 * std::size_t(bucket_cursor_[v]++)];
+          slot[0] = t[0], slot[1] = t[1], slot[2] = t[2];
+        }
   }
 
   // --- boundary edges (normalised), their triangles' third vertices, tolerances, cell size ---
@@ -188,10 +188,12 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
       const auto bit = static_cast<std::size_t>((item.j - oj0) * ow + (item.i - oi0));
       occupied_[bit >> 6] |= std::uint64_t(1) << (bit & 63);
     }
-  // False when no boundary vertex's grid cell meets cells [i0, i1] x [j0, j1].
+  // False when no boundary vertex's grid cell meets cells [i0, i1] x [j0, j1]; a box of more
+  // than 64 cells (a stretched triangle) is left to the lookup's own fallback.
   auto may_hold = [&](std::int64_t i0, std::int64_t j0, std::int64_t i1, std::int64_t j1) {
     if (!bitmap) return true;
     i0 = std::max(i0, oi0), i1 = std::min(i1, oi1), j0 = std::max(j0, oj0), j1 = std::min(j1, oj1);
+    if (static_cast<double>(i1 - i0 + 1) * static_cast<double>(j1 - j0 + 1) > 64) return true;
     for (std::int64_t j = j0; j <= j1; ++j)
       for (std::int64_t i = i0; i <= i1; ++i) {
         const auto bit = static_cast<std::size_t>((j - oj0) * ow + (i - oi0));

@@ -85,9 +85,13 @@ double rest_measure(const Bodies<Dim>& bodies, const std::array<std::int32_t, Di
 }
 
 template <int Dim>
-void rest_measures(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, std::vector<double>& rest) {
+void rest_measures(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, std::vector<double>& rest,
+                   ChunkRunner* runner = nullptr) {
   rest.resize(connectivity.simplices.size());
-  for (std::size_t s = 0; s < rest.size(); ++s) rest[s] = rest_measure<Dim>(bodies, connectivity.simplices[s]);
+  for_chunks(runner, chunk_count(rest.size()), [&](std::size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, rest.size());
+    for (std::size_t s = r.begin; s < r.end; ++s) rest[s] = rest_measure<Dim>(bodies, connectivity.simplices[s]);
+  });
 }
 
 // Per-element bound on the stiffest mode. H = Σ_e P_eᵀ H_e P_e over the elements (edges and
@@ -365,13 +369,13 @@ void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Incidence& inciden
           rows += simplex_row_[static_cast<std::size_t>(corner_items[j]) / (Dim + 1)];
         row_[i] = rows;
       }
-      const double inv_m = 1 / bodies.mass[i];
+      const double m = bodies.mass[i];  // divided by, as open_pass() does: the same bits
       for (int k = 0; k < Dim; ++k) {
         force_[k][i] = f[k];
         double v = bodies.velocity[k][i];
-        if (update.close > 0) v = (v + 0.5 * update.close * f[k] * inv_m) * update.damp;
+        if (update.close > 0) v = (v + 0.5 * update.close * f[k] / m) * update.damp;
         if (update.open > 0) {
-          v += 0.5 * update.open * f[k] * inv_m;
+          v += 0.5 * update.open * f[k] / m;
           bodies.position[k][i] += update.open * v;
         }
         bodies.velocity[k][i] = v;
@@ -404,11 +408,7 @@ StepReport Physics<Dim>::step(const Bodies<Dim>& bodies, const Connectivity<Dim>
   constexpr int kReestimateEvery = 32;  // sub-steps between stiffness bounds
   const std::size_t n = bodies.mass.size();
   for (int k = 0; k < Dim; ++k) force_[k].resize(n);
-  rest_.resize(connectivity.simplices.size());
-  for_chunks(runner, chunk_count(rest_.size()), [&](std::size_t chunk) {
-    const ChunkRange r = chunk_range(chunk, rest_.size());
-    for (std::size_t s = r.begin; s < r.end; ++s) rest_[s] = rest_measure<Dim>(bodies, connectivity.simplices[s]);
-  });
+  rest_measures<Dim>(bodies, connectivity, rest_, runner);
   const Incidence inc = incidence(connectivity, n);
   // F(x) at the start, with the stiffness bound of the same geometry; then F is carried from
   // sub-step to sub-step. A sub-step is two passes: the elements' forces at the drifted

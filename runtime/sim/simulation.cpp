@@ -63,6 +63,7 @@ Simulation::Simulation(GenomeSpec genome, Organism organism, int threads)
       threads_(std::max(1, threads)) {
   org_.resize(genome_.proteins.size(), genome_.states.size(), genome_.genes.size());
   diffuser_.runner = pool_.get();
+  collider_.runner = pool_.get();
   // With one thread the passes run inline (same bits either way).
   physics2_.runner = threads_ > 1 ? pool_.get() : nullptr;
 }
@@ -436,7 +437,6 @@ bool Simulation::stage_physics() {
   // organism are pushed back out (momentum-conserving, spatial hashing).
   if (genome_.collisions && !adj_.boundary_edges.empty()) {
     collision::Mesh mesh{cx_, cy_, cradius_, adj_.boundary_edges, adj_.triangles, adjacency_version_};
-    collider_.runner = pool_.get();
     collision::resolve(collider_, mesh, cx_, cy_, cvx_, cvy_, cmass_);
   }
   const size_t blown = first_where(pool_.get(), n, [&](size_t i) { return !std::isfinite(cx_[i]) || !std::isfinite(cy_[i]); });

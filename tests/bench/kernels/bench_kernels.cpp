@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "../step_common.h"
 #include "driver/cell_table.h"
 #include "driver/driver.h"
 #include "driver/kernel_bench.h"
@@ -20,33 +21,15 @@
 #include "lower/lower.h"
 
 using namespace sds;
-using Clock = std::chrono::steady_clock;
+using bench::Clock;
+using bench::seconds_since;
 
 namespace {
-
-double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 struct Genome {
   std::string name, path;
   SdsKernelFn hand;
 };
-
-struct Compiled {
-  ir::Kernel kernel;
-  std::vector<double> params;
-};
-
-Compiled front_end(const std::string& path) {
-  DriverOptions o;
-  o.paths.stdlib_dirs = {std::string(SDS_SOURCE_DIR) + "/stdlib"};
-  Driver d(o);
-  auto m = d.check(path);
-  if (!m) {
-    std::fprintf(stderr, "%s", d.diagnostics().render_text().c_str());
-    std::exit(1);
-  }
-  return {lower(*m, "bench"), model::default_params(*m)};
-}
 
 }  // namespace
 
@@ -71,7 +54,7 @@ int main(int argc, char** argv) {
     std::vector<double> compile_ms, parts[4];
     for (int rep = 0; rep < 7; ++rep) {
       auto t = Clock::now();
-      Compiled c = front_end(g.path);
+      const bench::Prepared c = bench::prepare(g.path, "bench");
       double fe = seconds_since(t) * 1e3;
       auto ck = jit2->compile(c.kernel, &err);
       compile_ms.push_back(seconds_since(t) * 1e3);
@@ -84,7 +67,7 @@ int main(int argc, char** argv) {
       std::sort(v.begin(), v.end());
       return v[v.size() / 2];
     };
-    Compiled c = front_end(g.path);
+    const bench::Prepared c = bench::prepare(g.path, "bench");
     auto k0 = jit0->compile(c.kernel, &err);
     auto k2 = jit2->compile(c.kernel, &err);
     std::printf("%-24s compile: %.1f ms source -> callable (front end %.1f, IR->LLVM %.1f, passes %.1f, native %.1f)\n",

@@ -369,13 +369,14 @@ void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Incidence& inciden
           rows += simplex_row_[static_cast<std::size_t>(corner_items[j]) / (Dim + 1)];
         row_[i] = rows;
       }
-      const double m = bodies.mass[i];  // divided by, as open_pass() does: the same bits
+      // One reciprocal per cell (open_pass() divides: the kicks may differ in the last bit).
+      const double inv_m = 1 / bodies.mass[i];
       for (int k = 0; k < Dim; ++k) {
         force_[k][i] = f[k];
         double v = bodies.velocity[k][i];
-        if (update.close > 0) v = (v + 0.5 * update.close * f[k] / m) * update.damp;
+        if (update.close > 0) v = (v + 0.5 * update.close * f[k] * inv_m) * update.damp;
         if (update.open > 0) {
-          v += 0.5 * update.open * f[k] / m;
+          v += 0.5 * update.open * f[k] * inv_m;
           bodies.position[k][i] += update.open * v;
         }
         bodies.velocity[k][i] = v;

@@ -83,6 +83,35 @@ def run(sdsc, genome, out, *args):
     return last_frame(out), wall
 
 
+def run_many(sdsc, genome, jobs, parallel=2):
+    """Several `sdsc run`s, `parallel` at a time: jobs are (out, args) pairs. Returns each
+    job's (final frame, wall time) in the jobs' order; exits with the first failure's output
+    (kept in OUT.log). The runs are independent, so a set of seeds costs about half the time."""
+    running, results = [], {}
+    pending = list(enumerate(jobs))
+    while pending or running:
+        while pending and len(running) < parallel:
+            k, (out, args) = pending.pop(0)
+            if os.path.isdir(out):
+                shutil.rmtree(out)
+            os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
+            log = open(out + ".log", "w")
+            proc = subprocess.Popen([sdsc, "run", genome, "--out", out] + list(args), stdout=log, stderr=subprocess.STDOUT)
+            running.append((k, out, args, proc, log, time.time()))
+        time.sleep(0.1)
+        for job in [j for j in running if j[3].poll() is not None]:
+            k, out, args, proc, log, t0 = job
+            running.remove(job)
+            log.close()
+            if proc.returncode != 0:
+                for other in running:
+                    other[3].kill()
+                with open(out + ".log") as f:
+                    sys.exit("FAIL: sdsc run %s %s exited %d\n%s" % (genome, " ".join(args), proc.returncode, f.read()))
+            results[k] = (last_frame(out), time.time() - t0)
+    return [results[k] for k in range(len(jobs))]
+
+
 def last_frame(out):
     frames = sorted(f for f in os.listdir(os.path.join(out, "frames")) if f.endswith(".vtu"))
     return Frame(os.path.join(out, "frames", frames[-1]))

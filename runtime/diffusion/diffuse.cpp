@@ -29,8 +29,10 @@ StepReport Diffuser::step(std::span<double> p, std::span<const double> source, c
 }
 
 StepReport Diffuser::step(const Operator& op, std::span<double> p, std::span<const double> source,
-                          const Protein& protein, double dt) {
+                          const Protein& protein, double dt, std::span<const double> guess) {
   assert(static_cast<int>(p.size()) == op.cells);
+  assert(guess.empty() || guess.size() == p.size());
+  const double* start = guess.empty() ? p.data() : guess.data();
   const auto n = static_cast<std::size_t>(op.cells);
   const double flux = dt * protein.diffusion;
   const double keep = 1 + dt * protein.decay;
@@ -49,7 +51,7 @@ StepReport Diffuser::step(const Operator& op, std::span<double> p, std::span<con
   double* q = q_.data();
   const double* inv = inverse_diagonal_.data();
 
-  // Start: x = p_old, r = b − A x, d = M⁻¹ r; partials |b|², r·z.
+  // Start: x = the guess (p_old if none), r = b − A x, d = M⁻¹ r; partials |b|², r·z.
   for_chunks(runner, chunks, [&](std::size_t c) {
     const ChunkRange rows = chunk_range(c, n);
     double bb = 0, rz = 0;
@@ -58,11 +60,11 @@ StepReport Diffuser::step(const Operator& op, std::span<double> p, std::span<con
       for (int e = op.row_start[i]; e < op.row_start[i + 1]; ++e) wsum += op.weight[e];
       inverse_diagonal_[i] = 1 / (op.volume[i] * keep + flux * wsum);
       rhs_[i] = op.volume[i] * (p[i] + (source.empty() ? 0.0 : dt * source[i]));
-      x[i] = p[i];
+      x[i] = start[i];
       bb += rhs_[i] * rhs_[i];
     }
     for (std::size_t i = rows.begin; i < rows.end; ++i) {
-      r[i] = rhs_[i] - apply_row(op, static_cast<int>(i), keep, flux, p.data());  // x = p (other chunks may not have copied theirs yet)
+      r[i] = rhs_[i] - apply_row(op, static_cast<int>(i), keep, flux, start);  // x = start (other chunks may not have copied theirs yet)
       d[i] = r[i] * inv[i];
       rz += r[i] * d[i];
     }
@@ -135,17 +137,21 @@ StepReport Diffuser::step(const Operator& op, std::span<double> p, std::span<con
   const double target = total(0), amount = total(1), volume = total(2);
   const double delta = (target - amount) / volume;
   report.mass_fix = target != 0 ? std::abs(target - amount) / std::abs(target) : 0.0;
-  int clamped = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double v = x[i] + delta;
-    const double c = std::clamp(v, 0.0, 1.0);
-    clamped += c != v;
-    p[i] = c;
-  }
-  report.clamped_cells = clamped;
+  for_chunks(runner, chunks, [&](std::size_t c) {
+    const ChunkRange rows = chunk_range(c, n);
+    int clamped = 0;
+    for (std::size_t i = rows.begin; i < rows.end; ++i) {
+      const double v = x[i] + delta;
+      const double kept = std::clamp(v, 0.0, 1.0);
+      clamped += kept != v;
+      p[i] = kept;
+    }
+    partial_[c][0] = clamped;
+  });
+  report.clamped_cells = static_cast<int>(total(0));
   const double rows = static_cast<double>(n), entries = static_cast<double>(op.row_start[op.cells]);
   const double csr = 4 * rows + 12 * entries + 8 * rows;  // row_start, neighbour + weight, volume
-  report.bytes = csr + (source.empty() ? 8 : 16) * rows + 40 * rows  // start: p (+source); inv, rhs, x, r, d
+  report.bytes = csr + ((source.empty() ? 8 : 16) + (guess.empty() ? 0 : 8)) * rows + 40 * rows  // start: p (+source, guess); inv, rhs, x, r, d
                  + 8 * rows                                          // |r|²
                  + report.iterations * (csr + 16 * rows              // q = A d: d in, q out
                                         + 56 * rows                  // x, r, d, q, inv in; x, r out

@@ -46,6 +46,21 @@ Operator build_operator_2d(std::span<const double> x, std::span<const double> y,
 void update_operator_2d(std::span<const double> x, std::span<const double> y,
                         std::span<const std::array<std::int32_t, 3>> triangles, Operator& op,
                         std::span<const std::array<std::int32_t, 6>> entries = {});
+// The same on `runner`, in two passes of fixed chunks: per triangle its three half-cotangents
+// and three dual-area shares into `scratch`, then per cell its row and measure summed over
+// its triangles in increasing order — the serial update's terms in the serial order, so the
+// result equals it bit for bit for any thread count. `triangle_start`/`cell_triangles` is
+// each cell's incidence (cells + 1 offsets; entries 3·triangle + corner, increasing
+// triangle within a cell), as sim::Adjacency has it; `entries` from index_triangles_2d.
+struct OperatorScratch2 {
+  std::vector<std::array<double, 6>> triangle;  // 0.5·cot at corners 0..2, area share of corners 0..2
+  std::vector<std::array<int, 2>> counts;       // per chunk: degenerate triangles, clamped row entries
+};
+void update_operator_2d(std::span<const double> x, std::span<const double> y,
+                        std::span<const std::array<std::int32_t, 3>> triangles,
+                        std::span<const std::int32_t> triangle_start, std::span<const std::int32_t> cell_triangles,
+                        std::span<const std::array<std::int32_t, 6>> entries, Operator& op,
+                        OperatorScratch2& scratch, ChunkRunner* runner);
 // For each triangle (corners k = 0, 1, 2, opposite edge (i, j) = (k+1, k+2)): the CSR
 // positions of (i, j) and (j, i), as entries[t][2k] and entries[t][2k+1]. Valid while the
 // triangles and the CSR are.
@@ -112,8 +127,11 @@ class Diffuser {
   StepReport step(std::span<double> p, std::span<const double> source, const Protein& protein,
                   double dt);
   // The same with an operator the caller keeps (the step's, updated in place every step).
+  // `guess` (optional, length cells) is the conjugate gradients' first iterate instead of
+  // p_old, e.g. an extrapolation from the last steps: it changes only how many iterations the
+  // solve takes to reach the tolerance, not what it solves.
   StepReport step(const Operator& op, std::span<double> p, std::span<const double> source,
-                  const Protein& protein, double dt);
+                  const Protein& protein, double dt, std::span<const double> guess = {});
 
   double tolerance = 1e-12;     // CG relative residual target |b − A p| / |b|
   int max_iterations = 0;       // 0: 4 * cells + 100

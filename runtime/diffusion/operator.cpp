@@ -67,6 +67,32 @@ void guard_volumes(Operator& op) {
 
 }  // namespace
 
+namespace {
+
+// The first pass of an in-place update: sizes op's arrays, computes every simplex's terms
+// into terms[s] in fixed chunks on `runner` (compute(s, out) returns false for a degenerate
+// simplex), chunk c's degenerate count into counts[c][0]; counts has a slot per chunk of
+// either pass. Returns the number of cell chunks for the second (per-cell) pass.
+template <class Terms, class Compute>
+std::size_t simplex_pass(Operator& op, std::size_t count, std::vector<Terms>& terms,
+                         std::vector<std::array<int, 2>>& counts, ChunkRunner* runner, Compute&& compute) {
+  const std::size_t n = static_cast<std::size_t>(op.cells);
+  terms.resize(count);
+  op.volume.resize(n);
+  op.weight.resize(static_cast<std::size_t>(op.row_start[n]));
+  const std::size_t simplex_chunks = chunk_count(count), cell_chunks = chunk_count(n);
+  counts.assign(std::max(simplex_chunks, cell_chunks), {0, 0});
+  for_chunks(runner, simplex_chunks, [&](std::size_t c) {
+    const ChunkRange r = chunk_range(c, count);
+    int degenerate = 0;
+    for (std::size_t s = r.begin; s < r.end; ++s) degenerate += !compute(s, terms[s]);
+    counts[c][0] = degenerate;
+  });
+  return cell_chunks;
+}
+
+}  // namespace
+
 double Operator::total_volume() const {
   return std::accumulate(volume.begin(), volume.end(), 0.0);
 }
@@ -101,6 +127,46 @@ void index_triangles_2d(std::span<const std::array<std::int32_t, 3>> triangles, 
   }
 }
 
+namespace {
+
+// Triangle t's half-cotangent weight at each corner (the weight its opposite edge gets from
+// t) and each corner's share of the mixed Voronoi area; false (and zeros) if degenerate.
+bool triangle_terms(std::span<const double> x, std::span<const double> y, const std::array<std::int32_t, 3>& t,
+                    std::array<double, 6>& out) {
+  const double px[3] = {x[t[0]], x[t[1]], x[t[2]]};
+  const double py[3] = {y[t[0]], y[t[1]], y[t[2]]};
+  const double twice_area = std::abs((px[1] - px[0]) * (py[2] - py[0]) - (py[1] - py[0]) * (px[2] - px[0]));
+  if (!(twice_area > 0)) {
+    out.fill(0.0);
+    return false;
+  }
+  double cot[3], len2_opposite[3];
+  bool obtuse_at[3];
+  for (int k = 0; k < 3; ++k) {  // corner k, opposite edge (k+1, k+2)
+    const int i = (k + 1) % 3, j = (k + 2) % 3;
+    const double ux = px[i] - px[k], uy = py[i] - py[k];
+    const double vx = px[j] - px[k], vy = py[j] - py[k];
+    const double dot = ux * vx + uy * vy;
+    cot[k] = dot / twice_area;  // |u × v| = twice the area
+    obtuse_at[k] = dot < 0;
+    len2_opposite[k] = (px[j] - px[i]) * (px[j] - px[i]) + (py[j] - py[i]) * (py[j] - py[i]);
+    out[k] = 0.5 * cot[k];
+  }
+  const double area = 0.5 * twice_area;
+  const bool obtuse = obtuse_at[0] || obtuse_at[1] || obtuse_at[2];
+  for (int k = 0; k < 3; ++k) {
+    if (obtuse) {
+      out[3 + k] = obtuse_at[k] ? area / 2 : area / 4;
+    } else {  // Voronoi part: the edges k–(k+1) and k–(k+2), each seen from its opposite corner
+      const int i = (k + 1) % 3, j = (k + 2) % 3;
+      out[3 + k] = (len2_opposite[j] * cot[j] + len2_opposite[i] * cot[i]) / 8;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
 void update_operator_2d(std::span<const double> x, std::span<const double> y,
                         std::span<const std::array<std::int32_t, 3>> triangles, Operator& op,
                         std::span<const std::array<std::int32_t, 6>> entries) {
@@ -109,39 +175,19 @@ void update_operator_2d(std::span<const double> x, std::span<const double> y,
   op.weight.assign(op.row_start[op.cells], 0.0);
   op.clamped_edges = 0;
   op.degenerate_simplices = 0;
+  std::array<double, 6> terms;
   for (std::size_t s = 0; s < triangles.size(); ++s) {
     const auto& t = triangles[s];
-    const double px[3] = {x[t[0]], x[t[1]], x[t[2]]};
-    const double py[3] = {y[t[0]], y[t[1]], y[t[2]]};
-    const double twice_area =
-        std::abs((px[1] - px[0]) * (py[2] - py[0]) - (py[1] - py[0]) * (px[2] - px[0]));
-    if (!(twice_area > 0)) {
+    if (!triangle_terms(x, y, t, terms)) {
       ++op.degenerate_simplices;
       continue;
     }
-    double cot[3], len2_opposite[3];
-    bool obtuse_at[3];
     for (int k = 0; k < 3; ++k) {  // corner k, opposite edge (k+1, k+2)
       const int i = (k + 1) % 3, j = (k + 2) % 3;
-      const double ux = px[i] - px[k], uy = py[i] - py[k];
-      const double vx = px[j] - px[k], vy = py[j] - py[k];
-      const double dot = ux * vx + uy * vy;
-      cot[k] = dot / twice_area;  // |u × v| = twice the area
-      obtuse_at[k] = dot < 0;
-      len2_opposite[k] = (px[j] - px[i]) * (px[j] - px[i]) + (py[j] - py[i]) * (py[j] - py[i]);
-      op.weight[indexed ? entries[s][2 * k] : entry(op, t[i], t[j])] += 0.5 * cot[k];
-      op.weight[indexed ? entries[s][2 * k + 1] : entry(op, t[j], t[i])] += 0.5 * cot[k];
+      op.weight[indexed ? entries[s][2 * k] : entry(op, t[i], t[j])] += terms[k];
+      op.weight[indexed ? entries[s][2 * k + 1] : entry(op, t[j], t[i])] += terms[k];
     }
-    const double area = 0.5 * twice_area;
-    const bool obtuse = obtuse_at[0] || obtuse_at[1] || obtuse_at[2];
-    for (int k = 0; k < 3; ++k) {
-      if (obtuse) {
-        op.volume[t[k]] += obtuse_at[k] ? area / 2 : area / 4;
-      } else {  // Voronoi part: the edges k–(k+1) and k–(k+2), each seen from its opposite corner
-        const int i = (k + 1) % 3, j = (k + 2) % 3;
-        op.volume[t[k]] += (len2_opposite[j] * cot[j] + len2_opposite[i] * cot[i]) / 8;
-      }
-    }
+    for (int k = 0; k < 3; ++k) op.volume[t[k]] += terms[3 + k];
   }
   // Negative edge sums are clamped (each edge is stored twice, once per row).
   int clamped = 0;
@@ -150,6 +196,53 @@ void update_operator_2d(std::span<const double> x, std::span<const double> y,
       w = 0;
       ++clamped;
     }
+  op.clamped_edges = clamped / 2;
+  guard_volumes(op);
+}
+
+void update_operator_2d(std::span<const double> x, std::span<const double> y,
+                        std::span<const std::array<std::int32_t, 3>> triangles,
+                        std::span<const std::int32_t> triangle_start, std::span<const std::int32_t> cell_triangles,
+                        std::span<const std::array<std::int32_t, 6>> entries, Operator& op,
+                        OperatorScratch2& scratch, ChunkRunner* runner) {
+  const std::size_t n = static_cast<std::size_t>(op.cells);
+  const std::size_t cell_chunks = simplex_pass(op, triangles.size(), scratch.triangle, scratch.counts, runner,
+                                               [&](std::size_t t, std::array<double, 6>& out) {
+                                                 return triangle_terms(x, y, triangles[t], out);
+                                               });
+  // Cell i at corner a of triangle t holds the edges (t[a], t[a+1]), opposite corner a+2, at
+  // entries[t][2(a+2)], and (t[a], t[a+2]), opposite corner a+1, at entries[t][2(a+1)+1].
+  // A degenerate triangle adds zeros, as the serial update skips it: x + 0 = x.
+  for_chunks(runner, cell_chunks, [&](std::size_t c) {
+    const ChunkRange r = chunk_range(c, n);
+    int clamped = 0;
+    for (std::size_t i = r.begin; i < r.end; ++i) {
+      for (std::int32_t e = op.row_start[i]; e < op.row_start[i + 1]; ++e) op.weight[static_cast<std::size_t>(e)] = 0;
+      double volume = 0;
+      for (std::int32_t q = triangle_start[i]; q < triangle_start[i + 1]; ++q) {
+        const auto item = static_cast<std::size_t>(cell_triangles[static_cast<std::size_t>(q)]);
+        const std::size_t t = item / 3, a = item % 3;
+        const std::array<double, 6>& terms = scratch.triangle[t];
+        const std::size_t next = (a + 1) % 3, last = (a + 2) % 3;
+        op.weight[static_cast<std::size_t>(entries[t][2 * last])] += terms[last];
+        op.weight[static_cast<std::size_t>(entries[t][2 * next + 1])] += terms[next];
+        volume += terms[3 + a];
+      }
+      op.volume[i] = volume;
+      for (std::int32_t e = op.row_start[i]; e < op.row_start[i + 1]; ++e)
+        if (op.weight[static_cast<std::size_t>(e)] < 0) {
+          op.weight[static_cast<std::size_t>(e)] = 0;
+          ++clamped;
+        }
+    }
+    scratch.counts[c][1] = clamped;
+  });
+  int degenerate = 0, clamped = 0;
+  for (const auto& k : scratch.counts) {
+    degenerate += k[0];
+    clamped += k[1];
+  }
+  op.degenerate_simplices = degenerate;
   op.clamped_edges = clamped / 2;
   guard_volumes(op);
 }
@@ -217,18 +310,10 @@ void update_operator_3d(std::span<const double> x, std::span<const double> y, st
                         std::span<const std::int32_t> tet_start, std::span<const std::int32_t> cell_tets,
                         Operator& op, OperatorScratch3& scratch, ChunkRunner* runner) {
   const std::size_t n = static_cast<std::size_t>(op.cells);
-  const std::size_t tets = tetrahedra.size();
-  scratch.tet.resize(tets);
-  op.volume.resize(n);
-  op.weight.resize(static_cast<std::size_t>(op.row_start[n]));
-  const std::size_t tet_chunks = chunk_count(tets), cell_chunks = chunk_count(n);
-  scratch.counts.assign(std::max(tet_chunks, cell_chunks), {0, 0});
-  for_chunks(runner, tet_chunks, [&](std::size_t c) {
-    const ChunkRange r = chunk_range(c, tets);
-    int degenerate = 0;
-    for (std::size_t t = r.begin; t < r.end; ++t) degenerate += !tet_weights(x, y, z, tetrahedra[t], scratch.tet[t]);
-    scratch.counts[c][0] = degenerate;
-  });
+  const std::size_t cell_chunks = simplex_pass(op, tetrahedra.size(), scratch.tet, scratch.counts, runner,
+                                               [&](std::size_t t, std::array<double, 7>& out) {
+                                                 return tet_weights(x, y, z, tetrahedra[t], out);
+                                               });
   // Row i: the weight of (i, j) is the sum over the tetrahedra holding both, in increasing
   // order — the same terms in the same order as row j's (j, i).
   for_chunks(runner, cell_chunks, [&](std::size_t c) {

@@ -101,6 +101,10 @@ void Simulation::rebuild_adjacency() {
   operator_.row_start.assign(adj_.row_start.begin(), adj_.row_start.end());
   operator_.neighbour.assign(adj_.neighbour.begin(), adj_.neighbour.end());
   diffusion::index_triangles_2d(adj_.triangles, operator_, triangle_entries_);
+  boundary_slots_.clear();
+  for (size_t i = 0; i < n; ++i)
+    if (adj_.on_boundary[i]) boundary_slots_.push_back(adj_.live[i]);
+  boundary_current_ = true;
   topology_changed_ = false;
   ++adjacency_version_;
 }
@@ -273,12 +277,17 @@ bool Simulation::stage_proteins() {
       cy_[i] = p[1];
     });
     const auto t0 = Clock::now();
-    diffusion::update_operator_2d(cx_, cy_, adj_.triangles, operator_, triangle_entries_);
+    diffusion::update_operator_2d(cx_, cy_, adj_.triangles, adj_.triangle_start, adj_.cell_triangles,
+                                  triangle_entries_, operator_, operator_scratch_, pool_.get());
     diffusion_stats_.update_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
   }
+  protein_last_.resize(genome_.proteins.size());
+  protein_last_id_.resize(k.cell_slots(), kNoId);
   for (size_t p = 0; p < genome_.proteins.size(); ++p) {
     const GenomeSpec::Protein& spec = genome_.proteins[p];
     std::vector<double>& P = org_.protein[p];
+    std::vector<double>& last = protein_last_[p];
+    last.resize(k.cell_slots());
     const std::vector<double>& rate = rate_[p];
     const size_t bad = first_where(pool_.get(), k.cell_slots(), [&](size_t c) {
       return !std::isfinite(rate[c]) && k.alive(static_cast<CellIndex>(c));
@@ -293,9 +302,17 @@ bool Simulation::stage_proteins() {
     }
     const size_t n = adj_.cells();
     cvalue_.resize(n);
-    each(pool_.get(), n, [&](size_t i) { cvalue_[i] = P[adj_.live[i]] + dt * rate[adj_.live[i]]; });
+    crate_.resize(n);
+    cguess_.resize(n);
+    each(pool_.get(), n, [&](size_t i) {
+      const CellIndex c = adj_.live[i];
+      cvalue_[i] = P[c];
+      crate_[i] = rate[c];
+      cguess_[i] = protein_last_id_[c] == k.id(c) ? 2 * P[c] - last[c] : P[c];
+    });
     const auto t0 = Clock::now();
-    const diffusion::StepReport report = diffuser_.step(operator_, cvalue_, {}, {spec.diffusion, spec.decay}, dt);
+    const diffusion::StepReport report =
+        diffuser_.step(operator_, cvalue_, crate_, {spec.diffusion, spec.decay}, dt, cguess_);
     diffusion_stats_.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
     diffusion_stats_.bytes += report.bytes;
     diffusion_stats_.iterations += report.iterations;
@@ -305,8 +322,15 @@ bool Simulation::stage_proteins() {
     const size_t bad_value = first_where(pool_.get(), n, [&](size_t i) { return !std::isfinite(cvalue_[i]); });
     if (bad_value < n)
       return fail("proteins", "protein '" + spec.name + "' became non-finite in diffusion", adj_.live[bad_value]);
-    each(pool_.get(), n, [&](size_t i) { P[adj_.live[i]] = cvalue_[i]; });  // the solver leaves it in [0, 1]
+    each(pool_.get(), n, [&](size_t i) {
+      const CellIndex c = adj_.live[i];
+      last[c] = P[c];
+      P[c] = cvalue_[i];  // the solver leaves it in [0, 1]
+    });
   }
+  each(pool_.get(), k.cell_slots(), [&](size_t c) {
+    protein_last_id_[c] = k.alive(static_cast<CellIndex>(c)) ? k.id(static_cast<CellIndex>(c)) : kNoId;
+  });
   return true;
 }
 
@@ -363,6 +387,7 @@ bool Simulation::stage_actions() {
     if (die_[c]) {
       if (k.cell_count() <= 1) continue;  // the last cell stays: an organism of none is no run
       topology_changed_ = true;
+      boundary_current_ = false;
       const CellId who = k.id(c);
       const bool killed = k.dim() == 3 ? kill_3d(c)  // --- 3D ---
                                        : topo2d::kill(k, c);
@@ -374,6 +399,7 @@ bool Simulation::stage_actions() {
       return fail("actions", "division would exceed world.max_cells = " + std::to_string(genome_.max_cells), c);
     Eigen::Vector2d dir(divdir_[0][c], divdir_[1][c]);
     topology_changed_ = true;
+    boundary_current_ = false;
     const CellId mother = k.id(c);
     topo2d::Division d = k.dim() == 3 ? divide_3d(c)  // --- 3D ---
                          : dir.squaredNorm() > 0 && std::isfinite(dir.squaredNorm())
@@ -526,7 +552,8 @@ bool Simulation::stage_mesh() {
   // exchange for the cells with an active force this step, valence bounds, and Delaunay flips
   // with hysteresis on the edges of moving cells. Every flip makes positive triangles only.
   const size_t move_slots = std::min(move_[0].size(), move_[1].size());
-  const topo2d::MaintenanceReport maintenance = topo2d::maintain(k, move_[0].data(), move_[1].data(), move_slots, {}, pool_.get());
+  const topo2d::MaintenanceReport maintenance = topo2d::maintain(
+      k, move_[0].data(), move_[1].data(), move_slots, {}, pool_.get(), boundary_current_ ? &boundary_slots_ : nullptr);
   if (maintenance.inverted_flips + maintenance.move_flips + maintenance.flat_flips + maintenance.valence_flips +
           maintenance.delaunay_flips > 0)
     topology_changed_ = true;

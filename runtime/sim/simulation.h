@@ -147,9 +147,20 @@ class Simulation {
   uint64_t kernel_adjacency_ = ~uint64_t(0);  // the version the kernel's neighbour lists were built from
   diffusion::Operator operator_;
   std::vector<std::array<int32_t, 6>> triangle_entries_;  // each triangle's edges in operator_
+  diffusion::OperatorScratch2 operator_scratch_;
+  // 2D: the boundary cells (slots, increasing) as the last rebuild_adjacency() found them;
+  // current until a division or death (flips keep the boundary cells).
+  std::vector<CellIndex> boundary_slots_;
+  bool boundary_current_ = false;
+  // Each protein's value at the start of the last step's protein stage, per cell slot, and
+  // the id of the cell that held the slot then (kInvalidId: none): the solver's first iterate
+  // is the linear extrapolation 2 P − P_last for a cell that was there, P otherwise.
+  std::vector<std::vector<double>> protein_last_;
+  std::vector<CellId> protein_last_id_;
+  static constexpr CellId kNoId = ~CellId(0);
   std::vector<double> before_physics_;  // positions (dim per slot) before the physics stage
   // Compact (live-cell) scratch arrays for the diffusion and physics libraries.
-  std::vector<double> cx_, cy_, cvx_, cvy_, cmass_, cradius_, cfx_, cfy_, cvalue_;
+  std::vector<double> cx_, cy_, cvx_, cvy_, cmass_, cradius_, cfx_, cfy_, cvalue_, crate_, cguess_;
   std::vector<std::pair<CellId, CellIndex>> acting_;  // cells that die or divide, by id
   collision::Detector collider_;
   diffusion::Diffuser diffuser_;

@@ -462,7 +462,8 @@ int repair_inverted(Complex& k) {
 }
 
 MaintenanceReport maintain(Complex& k, const double* move_x, const double* move_y, std::size_t move_slots,
-                           const ValenceBounds& bounds, ChunkRunner* runner) {
+                           const ValenceBounds& bounds, ChunkRunner* runner,
+                           const std::vector<CellIndex>* boundary_cells) {
   MaintenanceReport r;
   std::vector<Edge> work;
   std::vector<SimplexIndex> bad, flat;
@@ -473,7 +474,7 @@ MaintenanceReport maintain(Complex& k, const double* move_x, const double* move_
   // Gathered per cell (integer sums: the same for any order), in fixed chunks on the runner.
   const std::size_t cells = k.cell_slots(), slots = k.simplex_slots();
   fw.link_sum.resize(cells);
-  for_chunks(runner, chunk_count(cells), [&](std::size_t chunk) {
+  if (!boundary_cells) for_chunks(runner, chunk_count(cells), [&](std::size_t chunk) {
     const ChunkRange range = chunk_range(chunk, cells);
     for (std::size_t c = range.begin; c < range.end; ++c) {
       std::uint64_t sum = 0;
@@ -524,9 +525,13 @@ MaintenanceReport maintain(Complex& k, const double* move_x, const double* move_
   r.inverted_left = bad.size();
   // (1b) Local folds of the boundary (flips keep the boundary cells: they exchange interior
   // edges only). A moved cell's triangles are queued for the flat and Delaunay passes.
-  fw.boundary.clear();
-  for (CellIndex c = 0; c < k.cell_slots(); ++c)
-    if (fw.link_sum[c] != 0 && k.alive(c)) fw.boundary.push_back(c);
+  if (boundary_cells) {
+    fw.boundary.assign(boundary_cells->begin(), boundary_cells->end());
+  } else {
+    fw.boundary.clear();
+    for (CellIndex c = 0; c < k.cell_slots(); ++c)
+      if (fw.link_sum[c] != 0 && k.alive(c)) fw.boundary.push_back(c);
+  }
   for (CellIndex c : fw.boundary) {
     if (!is_folded(k, c) || !unfold(k, c)) continue;
     ++r.fold_moves;

@@ -165,10 +165,13 @@ struct MaintenanceReport {
 // counted (folds_left). Deterministic; cost is one pass over the triangles and one over the
 // cell slots, plus work proportional to the boundary and to the flips.
 // The scans over every cell and triangle run in fixed chunks on `runner` when there is one
-// (the same result for any thread count).
+// (the same result for any thread count). `boundary_cells` (optional): the complex's boundary
+// cells in increasing slot order, when the caller knows them (flips never change which cells
+// are on the boundary; divisions and deaths do) — it saves the pass over every cell's star
+// that finds them; the result is the same.
 MaintenanceReport maintain(Complex& k, const double* move_x = nullptr, const double* move_y = nullptr,
                            std::size_t move_slots = 0, const ValenceBounds& bounds = {},
-                           ChunkRunner* runner = nullptr);
+                           ChunkRunner* runner = nullptr, const std::vector<CellIndex>* boundary_cells = nullptr);
 
 // Geometric tolerance used by every operation: a new triangle must have area at least
 // kMinRelativeArea times its longest edge squared.

@@ -28,10 +28,22 @@ TEST_CASE("maintain() on threads makes exactly the serial flips", "[runtime][mai
         break;
       }
   }
-  Complex threaded = serial;
+  Complex threaded = serial, told = serial;
+  std::vector<CellIndex> boundary;  // what the step's adjacency knows: maintain() need not look
+  for (CellIndex c : serial.cells())
+    if (serial.on_boundary(c)) boundary.push_back(c);
   const topo2d::MaintenanceReport a = topo2d::maintain(serial);
   ThreadPool pool(3);
   const topo2d::MaintenanceReport b = topo2d::maintain(threaded, nullptr, nullptr, 0, {}, &pool);
+  const topo2d::MaintenanceReport t = topo2d::maintain(told, nullptr, nullptr, 0, {}, &pool, &boundary);
+  CHECK(t.flat_flips == a.flat_flips);
+  CHECK(t.delaunay_flips == a.delaunay_flips);
+  CHECK(t.fold_moves == a.fold_moves);
+  CHECK(t.folds_left == a.folds_left);
+  for (SimplexIndex s = 0; s < serial.simplex_slots(); ++s) {
+    REQUIRE(serial.simplex_alive(s) == told.simplex_alive(s));
+    if (serial.simplex_alive(s)) REQUIRE(serial.simplex(s) == told.simplex(s));
+  }
   CHECK(a.flat_flips + a.delaunay_flips > 100);
   CHECK(a.flat_flips == b.flat_flips);
   CHECK(a.delaunay_flips == b.delaunay_flips);

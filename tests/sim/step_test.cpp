@@ -167,6 +167,81 @@ TEST_CASE("update_operator_2d on a kept CSR equals a fresh build", "[sim][step][
   }
 }
 
+TEST_CASE("update_operator_2d from the cells' incidence on threads equals the serial update bit for bit",
+          "[sim][step][diffusion]") {
+  test::Mesh2 m = test::grid(120, 90, 1.0, 0.25, 4, true);  // 10800 cells, 21k triangles: several chunks
+  const diffusion::Operator built = diffusion::build_operator_2d(m.x, m.y, m.triangles);
+  std::vector<std::array<std::int32_t, 6>> entries;
+  diffusion::index_triangles_2d(m.triangles, built, entries);
+  // Each cell's triangles, increasing, as 3·triangle + corner (what sim::Adjacency keeps).
+  const std::size_t n = m.x.size();
+  std::vector<std::int32_t> start(n + 1, 0), items(3 * m.triangles.size());
+  for (const auto& t : m.triangles)
+    for (std::int32_t v : t) ++start[static_cast<std::size_t>(v) + 1];
+  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+  std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
+  for (std::size_t t = 0; t < m.triangles.size(); ++t)
+    for (int corner = 0; corner < 3; ++corner)
+      items[static_cast<std::size_t>(fill[static_cast<std::size_t>(m.triangles[t][corner])]++)] =
+          static_cast<std::int32_t>(3 * t + corner);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.12, 0.12);
+  ReversedRunner backwards;
+  ThreadPool pool(3);
+  int clamped_seen = 0;
+  for (int round = 0; round < 3; ++round) {
+    for (std::size_t i = 0; i < n; ++i) {  // large enough that some weights go negative
+      m.x[i] += u(rng);
+      m.y[i] += u(rng);
+    }
+    m.x[m.triangles[7][0]] = m.x[m.triangles[7][1]];  // one degenerate triangle
+    m.y[m.triangles[7][0]] = m.y[m.triangles[7][1]];
+    diffusion::Operator serial = built;
+    diffusion::update_operator_2d(m.x, m.y, m.triangles, serial, entries);
+    clamped_seen += serial.clamped_edges;
+    for (ChunkRunner* runner : {static_cast<ChunkRunner*>(nullptr), static_cast<ChunkRunner*>(&backwards),
+                                static_cast<ChunkRunner*>(&pool)}) {
+      diffusion::Operator gathered = built;
+      diffusion::OperatorScratch2 scratch;
+      diffusion::update_operator_2d(m.x, m.y, m.triangles, start, items, entries, gathered, scratch, runner);
+      CHECK(gathered.weight == serial.weight);
+      CHECK(gathered.volume == serial.volume);
+      CHECK(gathered.clamped_edges == serial.clamped_edges);
+      CHECK(gathered.degenerate_simplices == serial.degenerate_simplices);
+    }
+    CHECK(serial.degenerate_simplices >= 1);
+  }
+  CHECK(clamped_seen > 0);  // the clamp path was exercised
+}
+
+TEST_CASE("A diffusion solve's first iterate changes only its iteration count", "[sim][step][diffusion]") {
+  const test::Mesh2 m = test::grid(60, 40, 1.0, 0.25, 4, true);
+  const diffusion::Operator op = diffusion::build_operator_2d(m.x, m.y, m.triangles);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  const std::size_t n = static_cast<std::size_t>(op.cells);
+  std::vector<double> start(n), source(n);
+  for (double& v : start) v = u(rng);
+  for (double& v : source) v = 0.1 * u(rng) - 0.05;
+  const diffusion::Protein protein{2.0, 0.1};
+  diffusion::Diffuser solver;
+  std::vector<double> plain = start;
+  const diffusion::StepReport from_old = solver.step(op, plain, source, protein, 0.2);
+  // Started from the answer itself, nothing is left to do.
+  std::vector<double> again = start;
+  const diffusion::StepReport from_answer = solver.step(op, again, source, protein, 0.2, plain);
+  CHECK(from_answer.iterations <= 1);
+  CHECK(from_old.iterations > 3);
+  // Started far off, the solve still reaches the same values.
+  std::vector<double> far(n, 0.5), third = start;
+  const diffusion::StepReport from_far = solver.step(op, third, source, protein, 0.2, far);
+  CHECK(from_far.iterations > 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    CHECK(again[i] == Approx(plain[i]).margin(1e-10));
+    CHECK(third[i] == Approx(plain[i]).margin(1e-10));
+  }
+}
+
 namespace {
 
 // A hand-written kernel (the ABI without the compiler): protein 0 is produced on the left

@@ -43,7 +43,6 @@ struct Scratch {
   std::vector<int> order;  // the greedy growth order of F
   std::vector<char> in_g, in_front;  // growth: in F so far; in the front (next to F, not in it)
   std::vector<int> front;
-  Mode grow_mode = Mode::Internal;
   bool grow_stuck = false;  // no triangle can join F any more
   std::vector<Tri> fore_link, aft_link;
   std::vector<Simplex> plan;
@@ -126,27 +125,20 @@ Eigen::Vector3d link_boundary_normal(const Complex& k, CellIndex c, const Scratc
 }
 
 // Grows F greedily from the triangle furthest along the direction, keeping it a disk, and
-// records the order (a prefix of it is F for each size). Away: F avoids the link's boundary.
+// records the order (a prefix of it is F for each size).
 // Lazily: grow_start() places the seed, grow_to(f) extends the order to f triangles (or as far
 // as it goes); the order does not depend on where it is stopped. Each step picks, among the
 // triangles next to F (the front), the one of highest score (the lowest index on a tie).
-bool grow_allowed(const Scratch& w, int t) {
-  if (w.grow_mode != Mode::Away) return true;
-  const LinkTri& x = w.tris[t];
-  return x.nb[0] >= 0 && x.nb[1] >= 0 && x.nb[2] >= 0;
-}
-
 void grow_add(Scratch& w, int t) {
   w.in_g[t] = 1;
   for (int lv : w.tris[t].lv) ++w.vin[lv];
   w.order.push_back(t);
   for (int o : w.tris[t].nb)
-    if (o >= 0 && !w.in_g[o] && !w.in_front[o] && grow_allowed(w, o)) w.in_front[o] = 1, w.front.push_back(o);
+    if (o >= 0 && !w.in_g[o] && !w.in_front[o]) w.in_front[o] = 1, w.front.push_back(o);
 }
 
-void grow_start(Scratch& w, Mode mode) {
+void grow_start(Scratch& w) {
   const int n = int(w.tris.size());
-  w.grow_mode = mode;
   w.in_g.assign(n, 0);
   w.in_front.assign(n, 0);
   w.front.clear();
@@ -155,7 +147,7 @@ void grow_start(Scratch& w, Mode mode) {
   w.grow_stuck = false;
   int seed = -1;
   for (int t = 0; t < n; ++t)
-    if (grow_allowed(w, t) && (seed < 0 || w.tris[t].score > w.tris[seed].score)) seed = t;
+    if (seed < 0 || w.tris[t].score > w.tris[seed].score) seed = t;
   if (seed < 0) {
     w.grow_stuck = true;
     return;
@@ -204,8 +196,10 @@ bool plan_split(Scratch& w, int f, Mode mode) {
     (w.in_f[t] ? w.fore_link : w.aft_link).push_back(x.v);
     if (!w.in_f[t]) continue;
     for (int j = 0; j < 3; ++j) {
+      // Away, F's edges on the link's boundary are interface edges too: the boundary face
+      // (c, u, v) passes to the aft daughter, over the fore one, which so becomes interior.
       int o = x.nb[j];
-      if (o < 0 || w.in_f[o]) continue;
+      if (o < 0 ? mode != Mode::Away : w.in_f[o]) continue;
       CellIndex u = x.v[j], v = x.v[(j + 1) % 3];
       w.plan.push_back({kFore, v, u, kAft});
       w.fore_link.push_back({v, u, kAft});
@@ -228,16 +222,83 @@ bool plan_split(Scratch& w, int f, Mode mode) {
   return false;
 }
 
-// Tries the placement distances for the current plan; mutates on the first valid one.
-Division realise(Complex& k, CellIndex c, Scratch& w, const Eigen::Vector3d& dir) {
+// Where the daughters of the current plan go: fore at c + fore·axis, aft at c − aft·axis. Every
+// tetrahedron the plan adds is positive for some placement on a line through c exactly when
+// the interface edges wind one way around that line's axis: the tetrahedron (fore, v, u, aft)
+// on the interface edge (u, v) has 6·volume (fore + aft)·((u − c) × (v − c))·axis, whatever
+// the split between fore and aft. A fore tetrahedron (fore, a, b, e) on a link triangle with
+// outward normal N keeps N·(a − c) − fore·N·axis of its 6·volume (the aft ones likewise), so
+// each distance has its own bound and the two are independent.
+struct Placement {
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero();
+  double fore = 0, aft = 0;
+  bool ok = false;
+};
+
+// The axis: the direction itself when every interface edge winds around it, else the nearest
+// one found by perceptron steps on the edges' normalised winding vectors (the division stays
+// along the direction: the axis is refused when it turns more than ~72 degrees away).
+bool find_axis(const Complex& k, CellIndex c, const Scratch& w, const Eigen::Vector3d& dir, Eigen::Vector3d& axis) {
+  const Eigen::Vector3d pc = pos(k, c);
+  thread_local std::vector<Eigen::Vector3d> g;
+  g.clear();
+  for (const Simplex& t : w.plan) {
+    // t = (fore, v, u, aft) on the interface edge (u, v).
+    Eigen::Vector3d x = (pos(k, t[2]) - pc).cross(pos(k, t[1]) - pc);
+    const double l = x.norm();
+    if (!(l > 0)) return false;
+    g.push_back(x / l);
+  }
+  constexpr double kMargin = 0.02;  // sine of the smallest angle between the axis and an interface plane
+  axis = dir;
+  for (int iter = 0; iter < 48; ++iter) {
+    int worst = -1;
+    double least = INFINITY;
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      const double m = g[i].dot(axis);
+      if (m < least) least = m, worst = int(i);
+    }
+    if (least > kMargin) return axis.dot(dir) > 0.3;
+    axis = (axis + (2 * kMargin - least) * g[std::size_t(worst)]).normalized();
+  }
+  return false;
+}
+
+Placement place(const Complex& k, CellIndex c, const Scratch& w, const Eigen::Vector3d& dir) {
+  Placement p;
+  if (!find_axis(k, c, w, dir, p.axis)) return p;
+  const Eigen::Vector3d pc = pos(k, c);
+  double fore_max = INFINITY, aft_max = INFINITY;
+  for (int t = 0; t < int(w.tris.size()); ++t) {
+    const LinkTri& x = w.tris[t];
+    const Eigen::Vector3d a = pos(k, x.v[0]);
+    const Eigen::Vector3d n = (pos(k, x.v[1]) - a).cross(pos(k, x.v[2]) - a);
+    const double h = n.dot(a - pc), along = n.dot(p.axis);
+    if (w.in_f[t] && along > 0) fore_max = std::min(fore_max, h / along);
+    if (!w.in_f[t] && along < 0) aft_max = std::min(aft_max, -h / along);
+  }
+  // Half of each bound (no new tetrahedron loses more than half its height), and at most the
+  // daughter radius: daughters at most 2·r·2^(-1/3) apart, the rest length of their edge.
+  const double r_daughter = k.radius(c) * std::cbrt(0.5);
+  double reach = r_daughter;
+  if (!(reach > 0)) {
+    reach = INFINITY;
+    for (CellIndex v : w.verts) reach = std::min(reach, 0.5 * (pos(k, v) - pc).norm());
+  }
+  p.fore = std::min(reach, 0.5 * fore_max);
+  p.aft = std::min(reach, 0.5 * aft_max);
+  p.ok = std::isfinite(p.fore) && std::isfinite(p.aft) && p.fore > 0 && p.aft > 0;
+  return p;
+}
+
+// Checks every new tetrahedron at the placement (shortened a few times if one is not well
+// shaped) and mutates on the first valid one.
+Division realise(Complex& k, CellIndex c, Scratch& w, const Placement& p) {
   const Eigen::Vector3d pc = pos(k, c);
   const double r_daughter = k.radius(c) * std::cbrt(0.5);
-  double nearest = INFINITY;
-  for (CellIndex v : w.verts) nearest = std::min(nearest, (pos(k, v) - pc).norm());
-  const double base = std::min(r_daughter > 0 ? r_daughter : nearest, 0.45 * nearest);
   const int n = int(w.tris.size());
-  for (double frac : {1.0, 0.5, 0.25, 0.1, 0.03, 0.01}) {
-    const Eigen::Vector3d pf = pc + frac * base * dir, pa = pc - frac * base * dir;
+  for (double frac : {1.0, 0.5, 0.25, 0.1}) {
+    const Eigen::Vector3d pf = pc + frac * p.fore * p.axis, pa = pc - frac * p.aft * p.axis;
     auto at = [&](CellIndex x) -> Eigen::Vector3d { return x == kFore ? pf : x == kAft ? pa : pos(k, x); };
     bool ok = true;
     for (int t = 0; t < n && ok; ++t) {
@@ -271,29 +332,42 @@ Division realise(Complex& k, CellIndex c, Scratch& w, const Eigen::Vector3d& dir
   return {};
 }
 
-// Divides c with its link already in w (build_link).
+// Divides c with its link already in w (build_link). F sizes are tried by balance (|link|/2
+// first, then alternately smaller and larger); the first split whose daughters can sit at
+// least half their rest distance apart is taken, else, of the sizes within a quarter of the
+// link of balance, the one that separates them most.
 Division divide_with(Complex& k, CellIndex c, Scratch& w, const Eigen::Vector3d& direction, Mode mode) {
   if (!(direction.squaredNorm() > 0) || !std::isfinite(direction.squaredNorm())) return {};
   const Eigen::Vector3d dir = direction.normalized();
   score_link(k, c, dir, w);
-  grow_start(w, mode);
+  grow_start(w);
   const int n = int(w.tris.size());
-  // Sizes of F by balance: n/2 first, then alternately smaller and larger.
+  const double rest = 2 * k.radius(c) * std::cbrt(0.5);
+  int best_f = -1;
+  Placement best;
+  auto try_size = [&](int f) {
+    grow_to(w, f);
+    if (f > int(w.order.size()) || !plan_split(w, f, mode)) return false;
+    const Placement p = place(k, c, w, dir);
+    if (!p.ok) return false;
+    if (best_f < 0 || p.fore + p.aft > best.fore + best.aft) best_f = f, best = p;
+    return p.fore + p.aft >= 0.35 * rest;
+  };
   for (int delta = 0; delta < n; ++delta) {
     const int sizes[2] = {n / 2 - delta, (n + 1) / 2 + delta};
-    for (int i = 0; i < 2; ++i) {
+    bool done = false;
+    for (int i = 0; i < 2 && !done; ++i) {
       const int f = sizes[i];
       if (f < 1 || (i == 1 && f == sizes[0])) continue;
-      grow_to(w, f);
-      if (f > int(w.order.size())) continue;
-      if (!plan_split(w, f, mode)) continue;
-      Division d = realise(k, c, w, dir);
-      if (d.ok) return d;
+      done = try_size(f);
     }
+    if (done || (best_f >= 0 && 4 * delta > n)) break;
     grow_to(w, (n + 1) / 2 + delta);
     if (n / 2 - delta < 1 && (n + 1) / 2 + delta > int(w.order.size())) break;
   }
-  return {};
+  if (best_f < 0) return {};
+  if (!plan_split(w, best_f, mode)) return {};  // re-plan the chosen size (always valid: it was)
+  return realise(k, c, w, best);
 }
 
 }  // namespace

@@ -73,18 +73,21 @@ struct Division {
 // the direction points at (always adding the frontier triangle whose centre lies furthest along
 // the direction, keeping F a disk), goes to the fore daughter, the rest to the aft daughter, and
 // each edge (u,v) of the interface between them becomes the tetrahedron (fore, v, u, aft). F's
-// size is |link|/2 when that is valid, else the nearest valid size (ties: the smaller F).
-// Daughters get radius r·2^(-1/3) (half the volume each) and sit at c ± δ·dir, δ the largest of
-// a few fractions of the daughter radius (capped by the nearest neighbour) for which every new
-// tetrahedron is well shaped.
+// size is |link|/2 when its daughters can sit at least 0.35 of their rest distance apart, else
+// the nearest size that allows it (ties: the smaller F), else, within a quarter of the link of
+// balance, the size that separates them most. Daughters get radius r·2^(-1/3) (half the volume
+// each) and sit on a line through c, fore at c + a·axis and aft at c − b·axis: the axis is dir
+// when every interface edge winds around it, else the nearest axis that they all wind around
+// (within ~72 degrees of dir); a and b, each up to the daughter radius (the daughters' rest
+// distance when both reach it), are half the most that the fore's (the aft's) tetrahedra allow.
 // Internal cell: the link is a sphere and the interface a cycle around the direction.
 Division divide_internal(Complex& k, CellIndex c, const Eigen::Vector3d& dir);
 // Boundary cell, along the boundary: dir is projected on the tangent plane; the link disk is cut
 // by a path between two boundary vertices; both daughters stay on the boundary.
 Division divide_boundary_along(Complex& k, CellIndex c, const Eigen::Vector3d& dir);
-// Boundary cell, away from it: dir is turned inward; F avoids the link's boundary, so the
-// interface is a cycle around the fore daughter, which becomes interior; the aft stays on the
-// boundary.
+// Boundary cell, away from it: dir is turned inward; F's edges on the link's boundary join the
+// interface (their boundary faces pass to the aft daughter), so the interface is a cycle
+// around the fore daughter, which becomes interior; the aft stays on the boundary.
 Division divide_boundary_away(Complex& k, CellIndex c, const Eigen::Vector3d& dir);
 // Dispatch as in 2D: internal cells divide internally; boundary cells away from the boundary
 // when |dir·normal| > |dir projected on the tangent plane|, else along (each falls back to the

@@ -3,7 +3,8 @@
 file(GLOB SDS_RUNTIME3D_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(sds_runtime3d_tests ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp ${SDS_RUNTIME3D_TEST_SOURCES})
 target_link_libraries(sds_runtime3d_tests PRIVATE sds_topology3d Catch2::Catch2)
-target_compile_definitions(sds_runtime3d_tests PRIVATE SDS_RUNTIME3D_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+target_compile_definitions(sds_runtime3d_tests PRIVATE SDS_RUNTIME3D_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}"
+                                                     SDS_RUNTIME3D_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 catch_discover_tests(sds_runtime3d_tests PROPERTIES LABELS runtime3d)
 
 # Division throughput benchmark (not a test): prints a table and a JSON line.

@@ -10,10 +10,10 @@ foreach(name ${SDS_STDLIB_TESTS})
   set_tests_properties(stdlib/${name} PROPERTIES LABELS stdlib TIMEOUT 120)
 endforeach()
 
-# std.phyllotaxis (examples/phyllotaxis.genome, one 3D run of 20-40 s): stdlib/phyllotaxis checks
-# the mechanism (a founder at time 0, every primordium started in the rising generative ring,
-# primordia keep starting, none within a time unit of another but in the same step) and
-# prints the measured divergences;
+# std.phyllotaxis (examples/phyllotaxis.genome on seeds 1-3: three 3D runs of ~15 s CPU, two at a
+# time): stdlib/phyllotaxis checks the mechanism on each seed (a founder at time 0, every primordium
+# started in the rising generative ring, primordia keep starting, one after another but for rare
+# pairs within Block's one-step latency) and prints the measured divergences;
 # stdlib/phyllotaxis_angle is the issue's outcome (one at a time, mean divergence within 5
 # degrees of 137.5, two thirds of them within 15), which the module does not reach yet (docs/stdlib.md):
 # registered, disabled until it does.
@@ -23,7 +23,7 @@ add_test(NAME stdlib/phyllotaxis
 add_test(NAME stdlib/phyllotaxis_angle
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/test_phyllotaxis.py
                  $<TARGET_FILE:sdsc> ${CMAKE_CURRENT_BINARY_DIR}/out-phyllotaxis-angle --outcome)
-set_tests_properties(stdlib/phyllotaxis stdlib/phyllotaxis_angle PROPERTIES LABELS stdlib TIMEOUT 300)
+set_tests_properties(stdlib/phyllotaxis stdlib/phyllotaxis_angle PROPERTIES LABELS stdlib TIMEOUT 900)
 set_tests_properties(stdlib/phyllotaxis_angle PROPERTIES DISABLED TRUE)
 
 # 3D outcomes: std.tentacles runs 3D organisms of ~1500 cells for 600 steps, two settings on

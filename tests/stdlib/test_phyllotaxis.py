@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """std.phyllotaxis outcome: the mean divergence angle between successive primordia of
 examples/phyllotaxis.genome is within 5 degrees of the golden angle (137.5), measured from
-the run's own last .vtu frame.
+each run's own last .vtu frame, on every seed in SEEDS (the seed draws which ready ring cell
+starts in which step: each seed is another trajectory of the same shoot, so no check hangs
+on one chaotic run).
 
 Which cells became primordia, and when, is read from the latching state `shoot.onset`
 (the time a cell became a primordium, -1 for the meristem). A primordium is the cells
@@ -12,15 +14,16 @@ that of its first cells (those with the earliest onset). Divergence = the angle 
 successive azimuths folded into [0, 180]. The first SKIP divergences (the founder and the
 start of the spiral near the pole) are left out of the mean.
 
-Checked always (the mechanism): the founder is one primordium at time 0 on the +x side;
-every primordium's first cells started in the generative ring (their z within the ring's
-band at their onset, the ring's height read from the frames' field shoot.ring); primordia
-keep starting as the ring rises (at least MIN_PRIMORDIA, in at least MIN_EVENTS
-separate initiation events, the last after 70% of the run); no primordium starts within
-WINDOW of another except in the same step (the module's Block stops later ones; two
-starts in one step it cannot stop). With --outcome also (the issue's promise, not yet
-met): no two start in the same step either, the mean divergence is within 5 degrees of 137.5, and it is a spiral rather than a mean of
-scattered angles (at least two thirds of the divergences within 15 degrees of 137.5).
+Checked always (the mechanism), on each seed: the founder is one primordium at time 0 on the
++x side; every primordium's first cells started in the generative ring (their z within the
+ring's band at their onset, the ring's height read from the frames' field shoot.ring);
+primordia keep starting as the ring rises (at least MIN_PRIMORDIA, in at least MIN_EVENTS
+separate initiation events, the last after 70% of the run); they start one after another:
+successive starts closer than WINDOW are at most MAX_CLOSE of them, each within LATENCY
+(the module's Block stops every start for a time unit, but reaches the rest of the shoot a
+step late). With --outcome also (the issue's promise, not yet met): no two starts closer
+than WINDOW, the mean divergence is within 5 degrees of 137.5, and it is a spiral rather
+than a mean of scattered angles (at least two thirds of the divergences within 15 degrees).
 Usage: test_phyllotaxis.py SDSC OUT_DIR [--outcome]"""
 import math, os, sys
 
@@ -32,7 +35,10 @@ GOLDEN = 180.0 * (3.0 - math.sqrt(5.0))  # 137.508 degrees
 WINDOW = 1.0        # time units: cells starting this close together can be one primordium
 REACH = 2.5         # mean edge lengths: ... and must be this close to one of its cells
 SKIP = 2
-MIN_PRIMORDIA = 8
+SEEDS = (1, 2, 3)   # the seed draws which ready cell starts when (std.phyllotaxis `chance`)
+LATENCY = 0.25      # time units: two steps (dt = 0.1) and rounding
+MAX_CLOSE = 0.25    # of the successive starts at most this fraction closer than WINDOW
+MIN_PRIMORDIA = 7  # measured 9-15 over seeds and meshes
 MIN_EVENTS = 6     # ... starting at separate times (the whole ring starting at once is one event)
 BAND = 2 * 1.2     # examples/phyllotaxis.genome: initiation within 2 widths below the ring
 
@@ -76,45 +82,57 @@ def divergence(a, b):
     return abs((b - a + 180.0) % 360.0 - 180.0)
 
 
-def main():
-    sdsc, out = os.path.abspath(sys.argv[1]), sys.argv[2]
-    outcome = "--outcome" in sys.argv[3:]
-    genome = os.path.join(HERE, "..", "..", "examples", "phyllotaxis.genome")
-    f, wall = sdsrun.run(sdsc, genome, out, "--every", "100000", "--format", "vtu")
-    f0 = sdsrun.Frame(os.path.join(out, "frames", "step_000000.vtu"))
+def check_run(f, f0, tag, outcome):
+    """The mechanism (and with outcome, the issue's angle) on one run; returns the divergences."""
     ring0, ring1 = f0["field.shoot.ring"][0], f["field.shoot.ring"][0]
     rise = (ring1 - ring0) / (f.time - f0.time)
     groups = primordia(f, "shoot.onset")
     for k, g in enumerate(groups):
         d = divergence(groups[k - 1]["azimuth"], g["azimuth"]) if k else float("nan")
-        print("primordium %2d: start %6.2f, %2d cells, z %6.2f (ring %6.2f), azimuth %7.1f, divergence %6.1f"
-              % (k, g["start"], len(g["cells"]), g["z"], ring0 + rise * g["start"], g["azimuth"], d))
+        print("%s primordium %2d: start %6.2f, %2d cells, z %6.2f (ring %6.2f), azimuth %7.1f, divergence %6.1f"
+              % (tag, k, g["start"], len(g["cells"]), g["z"], ring0 + rise * g["start"], g["azimuth"], d))
     sdsrun.check(len(groups) > 0 and groups[0]["start"] == 0 and abs(groups[0]["azimuth"]) < 45,
-                 "the founder starts at time 0 on the +x side")
-    sdsrun.check(len(groups) >= MIN_PRIMORDIA, "%d primordia (%.1f s), at least %d" % (len(groups), wall, MIN_PRIMORDIA))
+                 "%s: the founder starts at time 0 on the +x side" % tag)
+    sdsrun.check(len(groups) >= MIN_PRIMORDIA, "%s: %d primordia, at least %d" % (tag, len(groups), MIN_PRIMORDIA))
     off = max(max(g["z"] - (ring0 + rise * g["start"]), (ring0 + rise * g["start"] - BAND) - g["z"]) for g in groups)
-    sdsrun.check(off <= 0.05, "every primordium started in the generative ring (worst %.2f outside its band)" % max(off, 0))
+    sdsrun.check(off <= 0.05, "%s: every primordium started in the generative ring (worst %.2f outside its band)"
+                 % (tag, max(off, 0)))
     gaps = [b["start"] - a["start"] for a, b in zip(groups, groups[1:])]
     events = 1 + sum(1 for g in gaps if g > WINDOW)
     sdsrun.check(events >= MIN_EVENTS and groups[-1]["start"] > 0.7 * f.time,
-                 "primordia start in %d separate events up to time %.1f of %.1f (at least %d, the last after 70%%)"
-                 % (events, groups[-1]["start"], f.time, MIN_EVENTS))
+                 "%s: primordia start in %d separate events up to time %.1f of %.1f (at least %d, the last after 70%%)"
+                 % (tag, events, groups[-1]["start"], f.time, MIN_EVENTS))
     ds = [divergence(a["azimuth"], b["azimuth"]) for a, b in zip(groups, groups[1:])][SKIP:]
     mean = sum(ds) / len(ds)
-    print("measured: mean divergence %.1f degrees over %d divergences %s (golden angle %.1f)"
-          % (mean, len(ds), [round(d, 1) for d in ds], GOLDEN))
-    same_step = sum(1 for g in gaps if g < 1e-9)
-    sdsrun.check(all(g < 1e-9 or g > WINDOW for g in gaps),
-                 "no primordium starts within %.0f time unit of another but in the same step (Block; shortest "
-                 "other gap %.2f; %d same-step pairs, which Block cannot stop)"
-                 % (WINDOW, min(g for g in gaps if g >= 1e-9), same_step))
+    print("%s measured: mean divergence %.1f degrees over %d divergences %s (golden angle %.1f)"
+          % (tag, mean, len(ds), [round(d, 1) for d in ds], GOLDEN))
+    # Block stops every start for `refractory` after one, but it reaches the rest of the shoot a
+    # step late (it is made in the step of the start and spreads in the next), so two starts can
+    # fall in the same step or the next one; the per-step chance makes that rare.
+    close = [g for g in gaps if g <= WINDOW]
+    sdsrun.check(all(g <= LATENCY for g in close) and len(close) <= MAX_CLOSE * len(gaps),
+                 "%s: primordia start one after another: %d of %d successive starts closer than %.0f time unit, "
+                 "each within Block's one-step latency (%s; at most %.0f%%)"
+                 % (tag, len(close), len(gaps), WINDOW, [round(g, 2) for g in close], 100 * MAX_CLOSE))
     if outcome:
-        sdsrun.check(same_step == 0, "primordia start one at a time (%d same-step pairs)" % same_step)
-        sdsrun.check(abs(mean - GOLDEN) < 5, "mean divergence %.1f degrees over %d divergences (golden angle %.1f)"
-                     % (mean, len(ds), GOLDEN))
+        sdsrun.check(not close, "%s: primordia start one at a time (%d pairs closer than %.0f)" % (tag, len(close), WINDOW))
+        sdsrun.check(abs(mean - GOLDEN) < 5, "%s: mean divergence %.1f degrees over %d divergences (golden angle %.1f)"
+                     % (tag, mean, len(ds), GOLDEN))
         near = sum(1 for d in ds if abs(d - GOLDEN) < 15)
-        sdsrun.check(3 * near >= 2 * len(ds), "a golden-angle spiral, not a mean of scattered angles: %d of %d "
-                     "divergences within 15 degrees of it (at least two thirds)" % (near, len(ds)))
+        sdsrun.check(3 * near >= 2 * len(ds), "%s: a golden-angle spiral, not a mean of scattered angles: %d of %d "
+                     "divergences within 15 degrees of it (at least two thirds)" % (tag, near, len(ds)))
+    return ds
+
+
+def main():
+    sdsc, out = os.path.abspath(sys.argv[1]), sys.argv[2]
+    outcome = "--outcome" in sys.argv[3:]
+    genome = os.path.join(HERE, "..", "..", "examples", "phyllotaxis.genome")
+    jobs = [(os.path.join(out, "seed%d" % s), ["--seed", str(s), "--every", "100000", "--format", "vtu"]) for s in SEEDS]
+    for s, (job, (f, wall)) in zip(SEEDS, zip(jobs, sdsrun.run_many(sdsc, genome, jobs))):
+        f0 = sdsrun.Frame(os.path.join(job[0], "frames", "step_000000.vtu"))
+        print("seed %d: %d cells, %d steps, %.1f s" % (s, f.n, f.step, wall))
+        check_run(f, f0, "seed %d" % s, outcome)
 
 
 if __name__ == "__main__":

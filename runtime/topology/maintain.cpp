@@ -65,28 +65,66 @@ bool flip_and_queue(Complex& k, CellIndex a, CellIndex b, const EdgeStar& e, std
   return true;
 }
 
+// Lawson's screen of edge ab: true when it may fail the Delaunay test, i.e. it is an interior
+// edge (its star goes to e) and alpha + beta > pi  <=>  cot alpha + cot beta < 0 (both in
+// (0, pi)); the angles themselves then decide against the tolerance.
+bool may_fail_delaunay(const Complex& k, CellIndex a, CellIndex b, EdgeStar& e) {
+  if (!edge_star(k, a, b, e)) return false;
+  const Eigen::Vector2d pa = k.pos2(a), pb = k.pos2(b), pc = k.pos2(e.c), pd = k.pos2(e.d);
+  const double cc = std::abs(cross(pa - pc, pb - pc)), cd = std::abs(cross(pa - pd, pb - pd));
+  return (pa - pc).dot(pb - pc) * cd + (pa - pd).dot(pb - pd) * cc < 0;
+}
+
+struct LawsonScratch {
+  std::vector<std::uint8_t> screen;   // per queued edge: may_fail_delaunay() before any flip
+  std::vector<std::uint8_t> touched;  // per cell slot: in the quadrilateral of a flip made since
+  std::vector<Edge> pushed;           // edges queued by the flips
+};
+
 // Lawson's algorithm over a worklist of edges (LIFO, deterministic). Edges of moving cells
-// get the move slack as hysteresis.
+// get the move slack as hysteresis. The screen of every queued edge runs first, on `runner`
+// (read-only); an edge it clears is skipped unless a flip touched a or b before the edge's
+// turn: the screen reads only the two triangles on ab and their cells' positions (flips do
+// not move cells), and a flip that changes a triangle on ab has both a and b in its
+// quadrilateral. So the flips are the ones of screening every edge in turn.
 int lawson(Complex& k, std::vector<Edge>& work, const std::vector<std::uint8_t>* moving, const ValenceBounds& vb,
-           long cap) {
-  int flips = 0;
-  while (!work.empty() && flips < cap) {
-    auto [a, b] = work.back();
-    work.pop_back();
+           long cap, ChunkRunner* runner = nullptr) {
+  thread_local LawsonScratch scratch;
+  LawsonScratch& w = scratch;  // the caller's (a thread_local named in a chunk is the worker's own)
+  w.screen.resize(work.size());
+  for_chunks(runner, chunk_count(work.size()), [&](std::size_t chunk) {
+    const ChunkRange range = chunk_range(chunk, work.size());
     EdgeStar e;
-    if (!edge_star(k, a, b, e)) continue;
-    // alpha + beta > pi  <=>  cot alpha + cot beta < 0 (both in (0, pi)): the cheap screen;
-    // the angles themselves decide against the tolerance.
+    for (std::size_t q = range.begin; q < range.end; ++q) w.screen[q] = may_fail_delaunay(k, work[q].first, work[q].second, e);
+  });
+  w.touched.assign(k.cell_slots(), 0);
+  w.pushed.clear();
+  int flips = 0;
+  std::size_t queued = work.size();
+  while ((!w.pushed.empty() || queued > 0) && flips < cap) {
+    Edge ab;
+    if (!w.pushed.empty()) {  // the top of the stack: what the last flips queued
+      ab = w.pushed.back();
+      w.pushed.pop_back();
+    } else {
+      ab = work[--queued];
+      if (!w.screen[queued] && !w.touched[ab.first] && !w.touched[ab.second]) continue;
+    }
+    const auto [a, b] = ab;
+    EdgeStar e;
+    if (!may_fail_delaunay(k, a, b, e)) continue;
     const Eigen::Vector2d pa = k.pos2(a), pb = k.pos2(b), pc = k.pos2(e.c), pd = k.pos2(e.d);
-    const double cc = std::abs(cross(pa - pc, pb - pc)), cd = std::abs(cross(pa - pd, pb - pd));
-    if ((pa - pc).dot(pb - pc) * cd + (pa - pd).dot(pb - pd) * cc >= 0) continue;
     double sum = angle_at(pc, pa, pb) + angle_at(pd, pa, pb);
     bool mv = moving && ((a < moving->size() && (*moving)[a]) || (b < moving->size() && (*moving)[b]));
     double tol = mv ? kMoveSlack : 1e-9;
     if (!(sum > M_PI + tol)) continue;
     if (!keeps_bounds(k, a, b, e.c, e.d, vb)) continue;
-    if (flip_and_queue(k, a, b, e, &work)) ++flips;
+    if (flip_and_queue(k, a, b, e, &w.pushed)) {
+      ++flips;
+      for (CellIndex c : {a, b, e.c, e.d}) w.touched[c] = 1;
+    }
   }
+  work.clear();
   return flips;
 }
 
@@ -558,7 +596,7 @@ MaintenanceReport maintain(Complex& k, const double* move_x, const double* move_
     for (SimplexIndex s : flat) r.flat_flips += flip_flat_impl(k, s, bounds, &work);
   // (4) Valence repair, then Lawson flips with hysteresis for moving cells.
   r.valence_flips = repair_valence(k, bounds, &work);
-  r.delaunay_flips = lawson(k, work, moving.empty() ? nullptr : &moving, bounds, 4L * long(k.simplex_count() + 1));
+  r.delaunay_flips = lawson(k, work, moving.empty() ? nullptr : &moving, bounds, 4L * long(k.simplex_count() + 1), runner);
   r.folds_left = count_crossings(k, fw);  // fw.boundary: flips kept the boundary cells
   return r;
 }

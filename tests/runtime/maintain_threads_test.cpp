@@ -11,24 +11,34 @@
 
 using namespace sds;
 
+namespace {
+
+// Moves every interior cell by a normal deviate of `sigma` per axis, unless that would
+// invert one of its triangles (the complex stays valid).
+void nudge_interior(Complex& k, std::uint64_t seed, double sigma) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> nudge(0, sigma);
+  for (CellIndex c : k.cells()) {
+    if (k.on_boundary(c)) continue;
+    double* p = k.position_data(c);
+    const double x = p[0], y = p[1];
+    p[0] += nudge(rng), p[1] += nudge(rng);
+    for (SimplexIndex s : k.incident(c))
+      if (!(k.signed_volume(s) > 0)) {
+        p[0] = x, p[1] = y;
+        break;
+      }
+  }
+}
+
+}  // namespace
+
 TEST_CASE("maintain() on threads makes exactly the serial flips", "[runtime][maintain]") {
   // A jittered disk of ~30,000 cells (several 4096-slot chunks), then random nudges that
   // flatten and skew triangles so every maintenance pass has work.
   Complex serial = mesh::disk_embryo(100, 1.0, 0.3, 11);
   REQUIRE(serial.simplex_slots() > 3 * 4096);
-  std::mt19937_64 rng(3);
-  std::normal_distribution<double> nudge(0, 0.12);
-  for (CellIndex c : serial.cells()) {
-    if (serial.on_boundary(c)) continue;
-    double* p = serial.position_data(c);
-    const double x = p[0], y = p[1];
-    p[0] += nudge(rng), p[1] += nudge(rng);
-    for (SimplexIndex s : serial.incident(c))
-      if (!(serial.signed_volume(s) > 0)) {  // keep the complex valid: no inverted triangle
-        p[0] = x, p[1] = y;
-        break;
-      }
-  }
+  nudge_interior(serial, 3, 0.12);
   Complex threaded = serial, told = serial;
   std::vector<CellIndex> boundary;  // what the step's adjacency knows: maintain() need not look
   for (CellIndex c : serial.cells())
@@ -61,19 +71,7 @@ TEST_CASE("After maintain() every interior edge is Delaunay or may not be flippe
   // Lawson's pass skips the queued edges its parallel screen cleared unless a flip touched
   // them; an edge skipped that should not have been would be left non-Delaunay here.
   Complex k = mesh::disk_embryo(60, 1.0, 0.3, 5);
-  std::mt19937_64 rng(8);
-  std::normal_distribution<double> nudge(0, 0.15);
-  for (CellIndex c : k.cells()) {
-    if (k.on_boundary(c)) continue;
-    double* p = k.position_data(c);
-    const double x = p[0], y = p[1];
-    p[0] += nudge(rng), p[1] += nudge(rng);
-    for (SimplexIndex s : k.incident(c))
-      if (!(k.signed_volume(s) > 0)) {
-        p[0] = x, p[1] = y;
-        break;
-      }
-  }
+  nudge_interior(k, 8, 0.15);
   ThreadPool pool(2);
   const topo2d::MaintenanceReport r = topo2d::maintain(k, nullptr, nullptr, 0, {}, &pool);
   REQUIRE(r.delaunay_flips > 50);

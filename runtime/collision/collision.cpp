@@ -202,17 +202,75 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
     return false;
   };
   inside_tri_.assign(n, -1);
-  const std::size_t chunks = chunk_count(nt);
+  // Candidate triangles, kept between calls as a Verlet list keeps neighbours: a triangle
+  // whose bounding box, inflated by the skin, meets no boundary vertex's grid cell cannot hold
+  // a boundary vertex until some cell has moved half the skin (its box then grew by at most
+  // that, and the vertex came at most that closer). So while the topology is the same and
+  // no cell has moved half the skin since the list was made, only the listed triangles are
+  // tested, with the same hits as testing them all. The list is in increasing triangle order.
+  bool reuse = same_topology && skin_ > 0 && skin_x_.size() == n && skin_y_.size() == n;
+  if (reuse) {
+    const std::size_t cell_chunks = chunk_count(n);
+    chunk_moved_.assign(cell_chunks, 0.0);
+    for_chunks(runner, cell_chunks, [&](std::size_t chunk) {
+      const ChunkRange range = chunk_range(chunk, n);
+      double worst = 0;
+      for (std::size_t v = range.begin; v < range.end; ++v) {
+        const double dx = mesh.x[v] - skin_x_[v], dy = mesh.y[v] - skin_y_[v];
+        const double d2 = dx * dx + dy * dy;
+        worst = d2 > worst || d2 != d2 ? d2 : worst;  // a NaN wins (and forces a rebuild)
+      }
+      chunk_moved_[chunk] = worst;
+    });
+    double worst = 0;
+    for (double d2 : chunk_moved_) worst = d2 > worst || d2 != d2 ? d2 : worst;
+    reuse = worst <= 0.25 * skin_ * skin_;
+  }
+  if (!reuse) {
+    const double skin = kSkinCells * h_;
+    const std::size_t triangle_chunks = chunk_count(nt);
+    if (chunk_candidates_.size() < triangle_chunks) chunk_candidates_.resize(triangle_chunks);
+    for_chunks(runner, triangle_chunks, [&](std::size_t chunk) {
+      const ChunkRange range = chunk_range(chunk, nt);
+      std::vector<std::int32_t>& out = chunk_candidates_[chunk];
+      out.clear();
+      for (std::size_t ti = range.begin; ti < range.end; ++ti) {
+        const auto& t = mesh.triangles[ti];
+        if (!valid(t[0]) || !valid(t[1]) || !valid(t[2])) continue;
+        const double x0 = std::min({mesh.x[t[0]], mesh.x[t[1]], mesh.x[t[2]]}) - skin;
+        const double y0 = std::min({mesh.y[t[0]], mesh.y[t[1]], mesh.y[t[2]]}) - skin;
+        const double x1 = std::max({mesh.x[t[0]], mesh.x[t[1]], mesh.x[t[2]]}) + skin;
+        const double y1 = std::max({mesh.y[t[0]], mesh.y[t[1]], mesh.y[t[2]]}) + skin;
+        if (std::abs(x0) < limit && std::abs(x1) < limit && std::abs(y0) < limit && std::abs(y1) < limit &&
+            !may_hold(cell_of(x0), cell_of(y0), cell_of(x1), cell_of(y1)))
+          continue;
+        out.push_back(static_cast<std::int32_t>(ti));
+      }
+    });
+    candidates_.clear();
+    for (std::size_t chunk = 0; chunk < triangle_chunks; ++chunk)
+      candidates_.insert(candidates_.end(), chunk_candidates_[chunk].begin(), chunk_candidates_[chunk].end());
+    skin_ = 0;
+    if (mesh.topology_version != 0) {  // without a version no later call can reuse the list
+      skin_x_.assign(mesh.x.begin(), mesh.x.end());
+      skin_y_.assign(mesh.y.begin(), mesh.y.end());
+      skin_ = skin;
+    }
+  }
+  stats_.candidate_triangles = candidates_.size();
+  stats_.reused_candidates = reuse;
+  const std::size_t listed = candidates_.size();
+  const std::size_t chunks = chunk_count(listed);
   if (chunk_hits_.size() < chunks) chunk_hits_.resize(chunks);
   chunk_tests_.assign(chunks, 0);
   for_chunks(runner, chunks, [&](std::size_t chunk) {
-    const ChunkRange range = chunk_range(chunk, nt);
+    const ChunkRange range = chunk_range(chunk, listed);
     std::vector<std::array<std::int32_t, 2>>& hits = chunk_hits_[chunk];
     hits.clear();
     std::size_t tests = 0;
-    for (std::size_t ti = range.begin; ti < range.end; ++ti) {
+    for (std::size_t q = range.begin; q < range.end; ++q) {
+      const auto ti = static_cast<std::size_t>(candidates_[q]);
       const auto& t = mesh.triangles[ti];
-      if (!valid(t[0]) || !valid(t[1]) || !valid(t[2])) continue;
       const double ax = mesh.x[t[0]], ay = mesh.y[t[0]], bx = mesh.x[t[1]], by = mesh.y[t[1]];
       const double cx = mesh.x[t[2]], cy = mesh.y[t[2]];
       const double x0 = std::min({ax, bx, cx}), y0 = std::min({ay, by, cy});

@@ -5,8 +5,12 @@
 // deformable objects"): the boundary cells are hashed into integer grid cells of size ~ the
 // average boundary edge length, hash(i, j) = (i·73856093 xor j·19349663) mod table size, and
 // every triangle (and every boundary edge, inflated by the contact tolerance) looks up the
-// cells its bounding box covers. The table and all scratch arrays live in the Detector and are
-// reused, so a warm detector does not allocate (unless the organism grew).
+// cells its bounding box covers. Only triangles near the boundary can hold a boundary cell:
+// the detector lists them once and keeps the list, as a Verlet list keeps neighbours, while
+// the caller's topology version is the same and no cell has moved half the list's skin (two
+// grid cells) — the same contacts as testing every triangle. The table and all scratch arrays
+// live in the Detector and are reused, so a warm detector does not allocate (unless the
+// organism grew).
 //
 // Response is penetration-depth style (Heidelberger et al. 2004, simplified for 2D): a
 // penetrating cell is pushed out to the closest non-adjacent boundary edge of the region it
@@ -71,6 +75,8 @@ struct Stats {
   std::size_t table_size = 0;
   double cell_size = 0;
   std::size_t candidate_tests = 0;  // point-in-triangle and point-edge tests done
+  std::size_t candidate_triangles = 0;  // triangles near enough to the boundary to be tested
+  bool reused_candidates = false;       // the list of the previous call served (nothing moved far)
   std::size_t brute_force_fallbacks = 0;
 };
 
@@ -116,6 +122,13 @@ class Detector {
   double h_ = 1, inv_h_ = 1;
   // Per-vertex results.
   std::vector<std::uint64_t> occupied_;  // grid cells holding a boundary vertex (bitmap)
+  // Candidate triangles (see detect()): the list, the positions it was made for, and its skin
+  // (0: none kept). The skin is kSkinCells grid cells.
+  static constexpr double kSkinCells = 2;
+  std::vector<std::int32_t> candidates_;
+  std::vector<std::vector<std::int32_t>> chunk_candidates_;
+  std::vector<double> skin_x_, skin_y_, chunk_moved_;
+  double skin_ = 0;
   std::vector<std::vector<std::array<std::int32_t, 2>>> chunk_hits_;  // (vertex, triangle) per chunk
   std::vector<std::size_t> chunk_tests_;
   std::vector<std::int32_t> inside_tri_;

@@ -295,6 +295,46 @@ TEST_CASE("threads and a reused triangle incidence give the same contacts", "[co
   CHECK(moved.size() > want.size());
 }
 
+TEST_CASE("the kept candidate triangles give a fresh detector's contacts while cells move", "[collision]") {
+  // Two 60 x 60 grids pressed together; then many calls with the same topology version while
+  // the cells drift by small random steps and, now and then, the second grid slides along the
+  // first or is pushed into it: every call must find what a fresh detector finds.
+  Body m;
+  test::add_grid(m, 60, 60, 1.0, 0, 0);
+  test::add_grid(m, 60, 60, 1.0, 58.6, 0.3);
+  ThreadPool pool(2);
+  Detector kept;
+  kept.runner = &pool;
+  std::mt19937 rng(17);
+  std::normal_distribution<double> step(0, 0.01);
+  int reused = 0, rebuilt = 0;
+  std::size_t contacts = 0;
+  for (int call = 0; call < 40; ++call) {
+    if (call > 0) {
+      for (int i = 0; i < m.size(); ++i) {
+        m.x[static_cast<std::size_t>(i)] += step(rng);
+        m.y[static_cast<std::size_t>(i)] += step(rng);
+      }
+      if (call % 10 == 0)  // a slide along (> half the skin), and at call 30 a push deep into the first grid
+        for (int i = 0; i < m.size(); ++i)
+          if (m.part[static_cast<std::size_t>(i)] == 1) (call == 30 ? m.x : m.y)[static_cast<std::size_t>(i)] += call == 30 ? -6.0 : 1.1;
+    }
+    collision::Mesh versioned = m.mesh();
+    versioned.topology_version = 3;
+    const std::vector<Contact> got = kept.detect(versioned);
+    Detector fresh;
+    INFO("call " << call);
+    REQUIRE(got == fresh.detect(m.mesh()));
+    (kept.stats().reused_candidates ? reused : rebuilt)++;
+    contacts += got.size();
+    // Only a band along the boundary is listed, not the interior.
+    CHECK(kept.stats().candidate_triangles < m.triangles.size() / 2);
+  }
+  CHECK(reused > 20);  // small drifts keep the list
+  CHECK(rebuilt >= 4);  // the first call and the jumps rebuild it
+  CHECK(contacts > 1000);
+}
+
 TEST_CASE("a warm detector does not allocate", "[collision]") {
   Body m = two_squares(3.5, 0.3);
   Detector det;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace sds::physics {
 namespace {
@@ -127,20 +128,14 @@ double simplex_curvature(const Measure<Dim>& m, const std::array<Vec<Dim>, Dim +
   return 2 * (g2 + std::abs(excess) * hessian_norm);  // times kv
 }
 
-// Adds −∇E to force; with `row` (sized to the cells, zeroed) also accumulates the per-element
-// row sums R_i above on the same geometry (one pass for both).
+// Adds −∇E to force, element by element (the serial reference of the step's passes).
 template <int Dim>
 void elastic_forces(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params,
-                    std::span<const double> rest, std::array<std::vector<double>, Dim>& force,
-                    std::vector<double>* row = nullptr) {
+                    std::span<const double> rest, std::array<std::vector<double>, Dim>& force) {
   for (const auto& e : connectivity.edges) {
     const Vec<Dim> d = sub<Dim>(load<Dim>(bodies.position, e[1]), load<Dim>(bodies.position, e[0]));
     const double length = norm<Dim>(d);
     const double rest_length = bodies.radius[e[0]] + bodies.radius[e[1]];
-    if (row) {
-      (*row)[e[0]] += kEdgeCurvature * params.kd;
-      (*row)[e[1]] += kEdgeCurvature * params.kd;
-    }
     if (!(length > 0)) continue;  // coincident cells: no direction to push along
     const double stretch = length - rest_length;
     const double scale = 2 * params.kd * stretch / length;  // |F| = 2 kd stretch, along d
@@ -156,10 +151,6 @@ void elastic_forces(const Bodies<Dim>& bodies, const Connectivity<Dim>& connecti
     const double scale = -2 * params.kv * (m.value - rest[s]);
     for (int v = 0; v <= Dim; ++v)
       for (int k = 0; k < Dim; ++k) force[k][simplex[v]] += scale * m.gradient[v][k];
-    if (row) {
-      const double curvature = params.kv * simplex_curvature<Dim>(m, p, m.value - rest[s]);
-      for (int v = 0; v <= Dim; ++v) (*row)[simplex[v]] += curvature;
-    }
   }
 }
 
@@ -169,16 +160,6 @@ double bound_of_rows(const Bodies<Dim>& bodies, const std::vector<double>& row) 
   double bound = 0;
   for (std::size_t i = 0; i < row.size(); ++i) bound = std::max(bound, row[i] / bodies.mass[i]);
   return bound;
-}
-
-template <int Dim>
-double stiffness(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params,
-                 std::span<const double> rest, std::vector<double>& row) {
-  row.assign(bodies.mass.size(), 0.0);
-  std::array<std::vector<double>, Dim> scratch;
-  for (auto& f : scratch) f.assign(bodies.mass.size(), 0.0);
-  elastic_forces<Dim>(bodies, connectivity, params, rest, scratch, &row);
-  return bound_of_rows<Dim>(bodies, row);
 }
 
 }  // namespace
@@ -246,10 +227,15 @@ void Physics<Dim>::add_elastic_forces(const Bodies<Dim>& bodies, const Connectiv
 
 template <int Dim>
 double Physics<Dim>::stiffness_bound(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
-                                     const Params& params) {
-  std::vector<double> rest, row;
-  rest_measures<Dim>(bodies, connectivity, rest);
-  return stiffness<Dim>(bodies, connectivity, params, rest, row);
+                                     const Params& params, std::vector<double>* rows,
+                                     std::vector<double>* blocks) {
+  Physics<Dim> physics;  // the bound step() takes at these positions (the passes leave the bodies as they are)
+  physics.prepare(bodies, connectivity);
+  physics.element_pass(bodies, connectivity, params, true);
+  physics.cell_pass(bodies, connectivity, physics.inc_, params, {true, 0, 1, 0});
+  if (rows) *rows = physics.row_;
+  if (blocks) *blocks = physics.block_;
+  return physics.bound(bodies);
 }
 
 // Cell i's incidence: its edges (2·edge + 1 if i is the edge's second cell) and its simplex
@@ -283,106 +269,273 @@ Incidence Physics<Dim>::incidence(const Connectivity<Dim>& connectivity, std::si
   return {own_edge_start_, own_edges_, own_simplex_start_, own_simplices_};
 }
 
-// Per edge and per simplex, in one parallel section (edge chunks, then simplex chunks): exactly
-// the terms elastic_forces() adds; an edge's force is the one on its first cell.
+namespace {
+
+// The measure of a simplex from its corners, in exactly measure()'s operations (the same bits).
+double measure_value(const double* p0, const double* p1, const double* p2) {
+  return 0.5 * ((p1[0] - p0[0]) * (p2[1] - p0[1]) - (p1[1] - p0[1]) * (p2[0] - p0[0]));
+}
+double measure_value(const double* p0, const double* p1, const double* p2, const double* p3) {
+  const double b[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+  const double c[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+  const double d[3] = {p3[0] - p0[0], p3[1] - p0[1], p3[2] - p0[2]};
+  const double cd[3] = {c[1] * d[2] - c[2] * d[1], c[2] * d[0] - c[0] * d[2], c[0] * d[1] - c[1] * d[0]};
+  return (b[0] * cd[0] + b[1] * cd[1] + b[2] * cd[2]) / 6;
+}
+
+// 6 ∂volume/∂p_v of the tetrahedron with corners p (3 values each): measure()'s gradient[v]
+// before its division by 6 (folded into the element's force factor).
+void volume_gradient6(const double* const* p, int v, double* g) {
+  const double* p0 = p[0];
+  const double b[3] = {p[1][0] - p0[0], p[1][1] - p0[1], p[1][2] - p0[2]};
+  const double c[3] = {p[2][0] - p0[0], p[2][1] - p0[1], p[2][2] - p0[2]};
+  const double d[3] = {p[3][0] - p0[0], p[3][1] - p0[1], p[3][2] - p0[2]};
+  const auto cross_into = [](const double* x, const double* y, double* out) {
+    out[0] = x[1] * y[2] - x[2] * y[1];
+    out[1] = x[2] * y[0] - x[0] * y[2];
+    out[2] = x[0] * y[1] - x[1] * y[0];
+  };
+  if (v == 0) {
+    double cd[3], db[3], bc[3];
+    cross_into(c, d, cd);
+    cross_into(d, b, db);
+    cross_into(b, c, bc);
+    for (int k = 0; k < 3; ++k) g[k] = -(cd[k] + db[k] + bc[k]);
+    return;
+  }
+  cross_into(v == 1 ? c : v == 2 ? d : b, v == 1 ? d : v == 2 ? b : c, g);  // cd, db or bc
+}
+
+// A simplex's part of the block bound at each corner v (3D): λ_max(2kv g_v g_vᵀ) / m_v = 2kv |g_v|² /
+// m_v for its diagonal block (λ_max of a sum is at most the sum of the λ_max), and Σ_{w≠v}
+// 2kv (|g_v| |g_w| + |vol − vol*| |e_kq| / 6) / sqrt(m_v m_w) for its couplings (k, q the other two
+// corners).
+void corner_blocks(const Measure<3>& m, const std::array<Vec<3>, 4>& p, double excess, double two_kv,
+                   const double* inv_sqrt_mass, double* out) {
+  double g[4], l[4][4];
+  for (int v = 0; v < 4; ++v) g[v] = norm<3>(m.gradient[v]);
+  for (int v = 0; v < 4; ++v)
+    for (int w = v + 1; w < 4; ++w) l[v][w] = l[w][v] = norm<3>(sub<3>(p[v], p[w]));
+  for (int v = 0; v < 4; ++v) {
+    double off = 0;
+    for (int w = 0; w < 4; ++w) {
+      if (w == v) continue;
+      const int k = (v + 1) % 4 == w ? (v + 2) % 4 : (v + 1) % 4;
+      const int q = 6 - v - w - k;
+      off += (g[v] * g[w] + std::abs(excess) * l[k][q] / 6) * inv_sqrt_mass[w];
+    }
+    out[v] = two_kv * (g[v] * g[v] * inv_sqrt_mass[v] * inv_sqrt_mass[v] + off * inv_sqrt_mass[v]);
+  }
+}
+
+void measure_gradient_2d(const double* const* p, int v, double* g) {
+  const double* b = p[(v + 1) % 3];
+  const double* c = p[(v + 2) % 3];
+  g[0] = 0.5 * (b[1] - c[1]);
+  g[1] = 0.5 * (c[0] - b[0]);
+}
+
+}  // namespace
+
+// Per edge and per simplex, in one parallel section (edge chunks, then simplex chunks), at the
+// positions x_ (cells' coordinates interleaved): the factor of each element's force, an edge's
+// 2kd (|e| − L0) / |e| (its force on the first cell is that times e) and a simplex's
+// −2kv (vol − vol*) (its force on a corner is that times the measure's gradient there; in 3D
+// the factor is over 6 and the gradient times 6), with `rows` also the simplex's Hessian bound and
+// in 3D its parts of the block bound. The cell pass recomputes the directions from the same
+// positions: one value per element instead of Dim per edge and Dim (Dim + 1) per simplex in
+// memory (in 2D the same bits as storing the forces per element).
 template <int Dim>
 void Physics<Dim>::element_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
                                 const Params& params, bool rows) {
   constexpr int C = Dim + 1;
   const std::size_t edges = connectivity.edges.size(), simplices = connectivity.simplices.size();
-  edge_force_.resize(edges * Dim);
-  corner_force_.resize(simplices * C * Dim);
-  if (rows) simplex_row_.resize(simplices);
+  edge_scale_.resize(edges);
+  simplex_scale_.resize(simplices);
+  if (rows) {
+    simplex_row_.resize(simplices);
+    if constexpr (Dim == 3) corner_block_.resize(simplices * C);
+  }
   const std::size_t edge_chunks = chunk_count(edges);
   const double two_kd = 2 * params.kd, two_kv = 2 * params.kv;
+  const double* x = x_.data();
+  const double* radius = bodies.radius.data();
   for_chunks(runner, edge_chunks + chunk_count(simplices), [&](std::size_t chunk) {
     if (chunk < edge_chunks) {
       const ChunkRange r = chunk_range(chunk, edges);
-      const double* x[Dim];
-      for (int k = 0; k < Dim; ++k) x[k] = bodies.position[k].data();
-      const double* radius = bodies.radius.data();
-      double* out = edge_force_.data();
+      double* out = edge_scale_.data();
       for (std::size_t i = r.begin; i < r.end; ++i) {
         const auto e = connectivity.edges[i];
-        double d[Dim], length2 = 0;
+        const double* a = x + static_cast<std::size_t>(e[0]) * Dim;
+        const double* b = x + static_cast<std::size_t>(e[1]) * Dim;
+        double length2 = 0;
         for (int k = 0; k < Dim; ++k) {
-          d[k] = x[k][e[1]] - x[k][e[0]];
-          length2 += d[k] * d[k];
+          const double d = b[k] - a[k];
+          length2 += d * d;
         }
         const double length = std::sqrt(length2);
         // Coincident cells have no direction to push along: no force.
-        const double scale = length > 0 ? two_kd * (length - (radius[e[0]] + radius[e[1]])) / length : 0.0;
-        for (int k = 0; k < Dim; ++k) out[i * Dim + k] = scale * d[k];
+        out[i] = length > 0 ? two_kd * (length - (radius[e[0]] + radius[e[1]])) / length : 0.0;
       }
       return;
     }
     const ChunkRange r = chunk_range(chunk - edge_chunks, simplices);
     for (std::size_t s = r.begin; s < r.end; ++s) {
       const auto& simplex = connectivity.simplices[s];
-      const auto p = corners<Dim>(bodies, simplex);
-      const Measure<Dim> m = measure(p);
-      const double scale = -two_kv * (m.value - rest_[s]);
-      for (int v = 0; v < C; ++v)
-        for (int k = 0; k < Dim; ++k) corner_force_[(s * C + v) * Dim + k] = scale * m.gradient[v][k];
-      if (rows) simplex_row_[s] = params.kv * simplex_curvature<Dim>(m, p, m.value - rest_[s]);
+      const double* p[C];
+      for (int v = 0; v < C; ++v) p[v] = x + static_cast<std::size_t>(simplex[v]) * Dim;
+      double value;
+      if constexpr (Dim == 2) {
+        value = measure_value(p[0], p[1], p[2]);
+      } else {
+        value = measure_value(p[0], p[1], p[2], p[3]);
+      }
+      // 3D: over 6 here, the cell pass takes 6 ∂vol/∂p (one division per element, not per corner).
+      simplex_scale_[s] = Dim == 3 ? -two_kv * (value - rest_[s]) / 6 : -two_kv * (value - rest_[s]);
+      if (rows) {
+        std::array<Vec<Dim>, C> corner;
+        for (int v = 0; v < C; ++v)
+          for (int k = 0; k < Dim; ++k) corner[v][k] = p[v][k];
+        const Measure<Dim> m = measure(corner);
+        simplex_row_[s] = params.kv * simplex_curvature<Dim>(m, corner, m.value - rest_[s]);
+        if constexpr (Dim == 3) {
+          const double ism[4] = {inv_sqrt_mass_[simplex[0]], inv_sqrt_mass_[simplex[1]], inv_sqrt_mass_[simplex[2]],
+                                 inv_sqrt_mass_[simplex[3]]};
+          corner_blocks(m, corner, m.value - rest_[s], two_kv, ism, corner_block_.data() + s * C);
+        }
+      }
     }
   });
+}
+
+// Cell i's row of the block Gershgorin bound on λ_max(M^{-1/2} H M^{-1/2}) (3D): every eigenvalue
+// lies within Σ_{j≠i} ‖A_ij‖ of the spectrum of A_ii for some i (Feingold–Varga), A_ij = H_ij /
+// sqrt(m_i m_j), so λ_max <= max_i B_i with B_i = λ̄(H_ii) / m_i + Σ_{j≠i} ‖H_ij‖ / sqrt(m_i m_j)
+// (λ̄ the largest 3×3 Gershgorin row of H_ii). Blocks of the elements at x_:
+// - edge ij: H_ii = −H_ij = K = 2kd (u uᵀ + c (I − u uᵀ)), c = 1 − L0/|e|, ‖K‖ = 2kd max(1, |c|);
+// - simplex: H = 2kv (g gᵀ + (vol − vol*) ∇²vol), ∇²vol zero on the diagonal blocks and
+//   ±[e_kl]ₓ / 6 on the block ij (e_kl the edge joining the other two corners), so
+//   H_ii = 2kv g_i g_iᵀ and ‖H_ij‖ <= 2kv (|g_i| |g_j| + |vol − vol*| |e_kl| / 6).
+// Unlike the per-element sums it neither counts an element's whole λ_max at each of its corners
+// nor adds the springs' directions as if they were parallel, and a light cell among heavier
+// neighbours is charged sqrt(m_i m_j), not m_i, for its couplings. Coincident cells: +∞ (the
+// per-element bound then holds).
+template <int Dim>
+double Physics<Dim>::block_bound(const Bodies<Dim>& bodies, const Incidence& incidence, const Params& params,
+                                 std::size_t i) const {
+  if constexpr (Dim != 3) {
+    return std::numeric_limits<double>::infinity();
+  } else {
+    const double* x = x_.data();
+    const double* xi = x + i * 3;
+    double diag[3][3] = {};
+    double off = 0;  // Σ_j ‖K_ij‖ / sqrt(m_j) over the springs
+    const double two_kd = 2 * params.kd;
+    for (std::int32_t j = incidence.edge_start[i]; j < incidence.edge_start[i + 1]; ++j) {
+      const std::int32_t o = edge_other_[static_cast<std::size_t>(j)];
+      const double* xo = x + static_cast<std::size_t>(o) * 3;
+      const double d[3] = {xo[0] - xi[0], xo[1] - xi[1], xo[2] - xi[2]};
+      const double length2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+      if (!(length2 > 0)) return std::numeric_limits<double>::infinity();
+      const double length = std::sqrt(length2);
+      const double c = 1 - (bodies.radius[i] + bodies.radius[static_cast<std::size_t>(o)]) / length;
+      const double along = two_kd * (1 - c) / length2;
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) diag[a][b] += along * d[a] * d[b] + (a == b ? two_kd * c : 0.0);
+      off += two_kd * std::max(1.0, std::abs(c)) * inv_sqrt_mass_[static_cast<std::size_t>(o)];
+    }
+    double row = 0;  // λ̄ of the springs' part of H_ii
+    for (int a = 0; a < 3; ++a)
+      row = std::max(row, diag[a][a] + std::abs(diag[a][(a + 1) % 3]) + std::abs(diag[a][(a + 2) % 3]));
+    double simplices = 0;  // the simplices' part, per corner from element_pass()
+    for (std::int32_t j = incidence.simplex_start[i]; j < incidence.simplex_start[i + 1]; ++j)
+      simplices += corner_block_[static_cast<std::size_t>(incidence.simplices[static_cast<std::size_t>(j)])];
+    // A relative margin for the rounding of these sums (the bound must not fall below λ_max).
+    return (1 + 1e-9) * (row / bodies.mass[i] + off * inv_sqrt_mass_[i] + simplices);
+  }
 }
 
 // Per cell, in the serial pass's order (its active force, its edges, its simplices): gathers
 // F_i into force_ (with update.rows also the bound's row sum R_i into row_), then updates the
 // cell: closes a sub-step of length update.close (second half kick, then damping) and opens one
-// of length update.open (first half kick, then drift); 0 skips either. A cell writes only its
-// own state and reads only the elements' forces, so the update can follow the gather at once.
+// of length update.open (first half kick, then drift); 0 skips either. The forces are read at
+// x_ and the drifted positions written to x_next_ (the other cells still read x_); a cell writes
+// only its own state.
 template <int Dim>
-void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Incidence& incidence, const Params& params,
-                             const CellUpdate& update) {
+void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
+                             const Incidence& incidence, const Params& params, const CellUpdate& update) {
+  constexpr int C = Dim + 1;
   const std::size_t n = bodies.mass.size();
-  if (update.rows) row_.resize(n);
+  if (update.rows) {
+    row_.resize(n);
+    if constexpr (Dim == 3) block_.resize(n);
+  }
   const bool active = !bodies.active_force[0].empty();
   const double edge_row = kEdgeCurvature * params.kd;
   for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
     const ChunkRange r = chunk_range(chunk, n);
     const std::int32_t* edge_start = incidence.edge_start.data();
     const std::int32_t* edge_items = incidence.edges.data();
+    const std::int32_t* other = edge_other_.data();
     const std::int32_t* simplex_start = incidence.simplex_start.data();
     const std::int32_t* corner_items = incidence.simplices.data();
-    const double* edge_force = edge_force_.data();
-    const double* corner_force = corner_force_.data();
+    const double* edge_scale = edge_scale_.data();
+    const double* simplex_scale = simplex_scale_.data();
+    const double* x = x_.data();
+    double* x_next = x_next_.data();
+    const auto* simplices = connectivity.simplices.data();
     for (std::size_t i = r.begin; i < r.end; ++i) {
+      const double* xi = x + i * Dim;
       double f[Dim];
       for (int k = 0; k < Dim; ++k) f[k] = active ? bodies.active_force[k][i] : 0.0;
       for (std::int32_t j = edge_start[i]; j < edge_start[i + 1]; ++j) {
         const std::int32_t item = edge_items[j];
-        const double* ef = edge_force + static_cast<std::size_t>(item >> 1) * Dim;
-        const double sign = 1.0 - 2.0 * (item & 1);  // ±1, exact: the same bits as f ± ef, without a branch
-        for (int k = 0; k < Dim; ++k) f[k] += sign * ef[k];
+        const double* xo = x + static_cast<std::size_t>(other[j]) * Dim;
+        // The edge's force on its first cell is scale (second − first); on the second cell minus
+        // that, which is exactly scale (first − second): scale (x_other − x_i) either way.
+        const double scale = edge_scale[item >> 1];
+        for (int k = 0; k < Dim; ++k) f[k] += scale * (xo[k] - xi[k]);
       }
       for (std::int32_t j = simplex_start[i]; j < simplex_start[i + 1]; ++j) {
         const auto corner = static_cast<std::size_t>(corner_items[j]);
-        for (int k = 0; k < Dim; ++k) f[k] += corner_force[corner * Dim + k];
+        const std::size_t s = corner / C;
+        const auto& simplex = simplices[s];
+        const double* p[C];
+        for (int v = 0; v < C; ++v) p[v] = x + static_cast<std::size_t>(simplex[v]) * Dim;
+        double g[Dim];
+        if constexpr (Dim == 2) {
+          measure_gradient_2d(p, static_cast<int>(corner % C), g);
+        } else {
+          volume_gradient6(p, static_cast<int>(corner % C), g);
+        }
+        const double scale = simplex_scale[s];
+        for (int k = 0; k < Dim; ++k) f[k] += scale * g[k];
       }
       if (update.rows) {
         double rows = 0;
         for (std::int32_t j = edge_start[i]; j < edge_start[i + 1]; ++j) rows += edge_row;  // as the serial pass sums
         for (std::int32_t j = simplex_start[i]; j < simplex_start[i + 1]; ++j)
-          rows += simplex_row_[static_cast<std::size_t>(corner_items[j]) / (Dim + 1)];
+          rows += simplex_row_[static_cast<std::size_t>(corner_items[j]) / C];
         row_[i] = rows;
+        if constexpr (Dim == 3) block_[i] = block_bound(bodies, incidence, params, i);
       }
       // One reciprocal per cell (open_pass() divides: the kicks may differ in the last bit).
       const double inv_m = 1 / bodies.mass[i];
       for (int k = 0; k < Dim; ++k) {
         force_[k][i] = f[k];
         double v = bodies.velocity[k][i];
+        double xk = xi[k];
         if (update.close > 0) v = (v + 0.5 * update.close * f[k] * inv_m) * update.damp;
         if (update.open > 0) {
           v += 0.5 * update.open * f[k] * inv_m;
-          bodies.position[k][i] += update.open * v;
+          xk += update.open * v;
         }
         bodies.velocity[k][i] = v;
+        x_next[i * Dim + k] = xk;
       }
     }
   });
+  x_.swap(x_next_);
 }
 
 // The first half of a sub-step from the carried forces (once a new bound has chosen h).
@@ -392,15 +545,74 @@ void Physics<Dim>::open_pass(const Bodies<Dim>& bodies, double h) {
   for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
     const ChunkRange r = chunk_range(chunk, n);
     for (int k = 0; k < Dim; ++k) {
-      double* x = bodies.position[k].data();
       double* v = bodies.velocity[k].data();
       const double* f = force_[k].data();
       for (std::size_t i = r.begin; i < r.end; ++i) {
         v[i] += 0.5 * h * f[i] / bodies.mass[i];
-        x[i] += h * v[i];
+        x_[i * Dim + k] += h * v[i];
       }
     }
   });
+}
+
+// The step's arrays for the bodies and connectivity: forces, preferred measures, incidence,
+// interleaved positions.
+template <int Dim>
+void Physics<Dim>::prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity) {
+  const std::size_t n = bodies.mass.size();
+  for (int k = 0; k < Dim; ++k) force_[k].resize(n);
+  // The preferred measures, recomputed only for simplices whose corners' radii changed since the
+  // last call (rest_measure() is a function of them alone: the same values).
+  {
+    constexpr int C = Dim + 1;
+    const std::size_t simplices = connectivity.simplices.size();
+    rest_.resize(simplices);
+    rest_radii_.resize(simplices * C, std::numeric_limits<double>::quiet_NaN());  // new slots: never equal
+    for_chunks(runner, chunk_count(simplices), [&](std::size_t chunk) {
+      const ChunkRange r = chunk_range(chunk, simplices);
+      for (std::size_t s = r.begin; s < r.end; ++s) {
+        const auto& simplex = connectivity.simplices[s];
+        double* key = rest_radii_.data() + s * C;
+        bool same = true;
+        for (int v = 0; v < C; ++v) same = same && key[v] == bodies.radius[simplex[v]];
+        if (same) continue;
+        for (int v = 0; v < C; ++v) key[v] = bodies.radius[simplex[v]];
+        rest_[s] = rest_measure<Dim>(bodies, simplex);
+      }
+    });
+  }
+  const Incidence inc = incidence(connectivity, n);
+  inc_ = inc;
+  // The positions interleaved (one cache line per cell for the element gathers), twice: the cell
+  // pass reads one and writes the other. Each edge incidence's other cell.
+  x_.resize(n * Dim);
+  x_next_.resize(n * Dim);
+  inv_sqrt_mass_.resize(n);
+  edge_other_.resize(inc.edges.size());
+  for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, n);
+    for (std::size_t i = r.begin; i < r.end; ++i) {
+      for (int k = 0; k < Dim; ++k) x_[i * Dim + k] = bodies.position[k][i];
+      inv_sqrt_mass_[i] = 1 / std::sqrt(bodies.mass[i]);
+      for (std::int32_t j = inc.edge_start[i]; j < inc.edge_start[i + 1]; ++j) {
+        const std::int32_t item = inc.edges[static_cast<std::size_t>(j)];
+        edge_other_[static_cast<std::size_t>(j)] = connectivity.edges[static_cast<std::size_t>(item >> 1)][1 - (item & 1)];
+      }
+    }
+  });
+}
+
+// λ_max(M⁻¹H) bounded from the last rows pass: the per-element row sums' max_i R_i / m_i, in 3D
+// also the block Gershgorin bound max_i B_i, the smaller of the two.
+template <int Dim>
+double Physics<Dim>::bound(const Bodies<Dim>& bodies) const {
+  double lambda = bound_of_rows<Dim>(bodies, row_);
+  if constexpr (Dim == 3) {
+    double blocks = 0;
+    for (double b : block_) blocks = std::max(blocks, b);
+    if (blocks < lambda) lambda = blocks;  // (NaN-safe: a NaN block bound is never taken)
+  }
+  return lambda;
 }
 
 template <int Dim>
@@ -408,20 +620,19 @@ StepReport Physics<Dim>::step(const Bodies<Dim>& bodies, const Connectivity<Dim>
                               const Params& params, double dt) {
   constexpr int kReestimateEvery = 32;  // sub-steps between stiffness bounds
   const std::size_t n = bodies.mass.size();
-  for (int k = 0; k < Dim; ++k) force_[k].resize(n);
-  rest_measures<Dim>(bodies, connectivity, rest_, runner);
-  const Incidence inc = incidence(connectivity, n);
+  prepare(bodies, connectivity);
+  const Incidence inc = inc_;
   // F(x) at the start, with the stiffness bound of the same geometry; then F is carried from
   // sub-step to sub-step. A sub-step is two passes: the elements' forces at the drifted
   // positions, then per cell the gather, the closing half kick and damping, and within a batch
   // the next sub-step's half kick and drift. A batch's last sub-step also takes the bound for
   // the next batch.
   element_pass(bodies, connectivity, params, true);
-  cell_pass(bodies, inc, params, {true, 0, 1, 0});
+  cell_pass(bodies, connectivity, inc, params, {true, 0, 1, 0});
   StepReport report;
   double remaining = dt;
   while (remaining > 0 && !report.capped) {
-    const double lambda = bound_of_rows<Dim>(bodies, row_);
+    const double lambda = bound(bodies);
     const double stable = lambda > 0 ? params.safety / std::sqrt(lambda) : remaining;
     double count = std::ceil(remaining / stable);
     if (report.substeps + count > params.max_substeps) {
@@ -437,12 +648,17 @@ StepReport Physics<Dim>::step(const Bodies<Dim>& bodies, const Connectivity<Dim>
     for (int s = 0; s < batch; ++s) {
       const bool last = s + 1 == batch;
       element_pass(bodies, connectivity, params, last && more);
-      cell_pass(bodies, inc, params, {last && more, h, damp, last ? 0.0 : h});
+      cell_pass(bodies, connectivity, inc, params, {last && more, h, damp, last ? 0.0 : h});
     }
     report.substeps += batch;
     report.substep = h;
     remaining = more ? left : 0;
   }
+  for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, n);
+    for (std::size_t i = r.begin; i < r.end; ++i)
+      for (int k = 0; k < Dim; ++k) bodies.position[k][i] = x_[i * Dim + k];
+  });
   return report;
 }
 

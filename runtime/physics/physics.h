@@ -85,10 +85,14 @@ class Physics {
   // Adds −∇E to force (Dim arrays, one value per cell).
   static void add_elastic_forces(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
                                  const Params& params, std::array<std::vector<double>, Dim>& force);
-  // Upper bound on the largest eigenvalue of M^{-1/2} H M^{-1/2} (H the Hessian of E): the
-  // largest per-cell sum of the incident elements' Hessian eigenvalue bounds, over the mass.
+  // Upper bound on the largest eigenvalue of M^{-1/2} H M^{-1/2} (H the Hessian of E), the one
+  // step() takes: the largest per-cell sum of the incident elements' Hessian eigenvalue bounds,
+  // over the mass; in 3D the smaller of that and a block Gershgorin bound (see physics.cpp).
+  // With `rows`, also the per-cell sums R_i (before the division by the mass); with `blocks` (3D),
+  // the per-cell rows B_i of the block Gershgorin bound.
   static double stiffness_bound(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
-                                const Params& params);
+                                const Params& params, std::vector<double>* rows = nullptr,
+                                std::vector<double>* blocks = nullptr);
 
   // Threads for the passes of step() (nullptr: serial; the same bits either way).
   ChunkRunner* runner = nullptr;
@@ -102,15 +106,26 @@ class Physics {
   };
   Incidence incidence(const Connectivity<Dim>& connectivity, std::size_t cells);
   void element_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params, bool rows);
-  void cell_pass(const Bodies<Dim>& bodies, const Incidence& incidence, const Params& params, const CellUpdate& update);
+  void cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Incidence& incidence,
+                 const Params& params, const CellUpdate& update);
   void open_pass(const Bodies<Dim>& bodies, double h);
+  void prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity);
+  double block_bound(const Bodies<Dim>& bodies, const Incidence& incidence, const Params& params, std::size_t i) const;
+  double bound(const Bodies<Dim>& bodies) const;
 
   std::array<std::vector<double>, Dim> force_;
+  std::vector<double> x_, x_next_;  // the positions, cell-major (Dim values per cell); see step()
   std::vector<double> rest_;  // preferred measure of every simplex (radii are fixed in a step)
+  std::vector<double> rest_radii_;  // per simplex, its corners' radii when rest_ was computed
   std::vector<double> row_;   // per-cell sums of the elements' largest Hessian eigenvalues
-  // Per edge: the force on its first cell (Dim components); per simplex corner: its force
-  // (Dim components); per simplex: its Hessian eigenvalue bound.
-  std::vector<double> edge_force_, corner_force_, simplex_row_;
+  std::vector<double> block_;  // 3D: per cell its row B_i of the block Gershgorin bound
+  std::vector<double> corner_block_;   // 3D: per simplex corner its part of B_i (element_pass())
+  std::vector<double> inv_sqrt_mass_;  // 1 / sqrt(m_i)
+  Incidence inc_;              // the step's incidence (see prepare())
+  // Per edge and per simplex the factor of its force (see element_pass()); per simplex its
+  // Hessian eigenvalue bound; per edge incidence (Incidence::edges) the other cell.
+  std::vector<double> edge_scale_, simplex_scale_, simplex_row_;
+  std::vector<std::int32_t> edge_other_;
   // The incidence when the connectivity brings none.
   std::vector<std::int32_t> own_edge_start_, own_edges_, own_simplex_start_, own_simplices_;
 };

@@ -323,6 +323,21 @@ TEST_CASE("The stiffness bound is above the exact stiffest mode and within a sma
       CHECK(bound >= exact * (1 - 1e-6));
       CHECK(bound <= 6.5 * exact);
       worst_3d = std::max(worst_3d, bound / exact);
+      // Light cells on compressed springs among heavy ones (as TetGen's crowded surface points):
+      // the block Gershgorin bound must stay above λ_max and well below the per-element bound,
+      // which charges a light cell its couplings over m_i instead of sqrt(m_i m_j).
+      for (std::size_t i = 0; i < n; i += 7) mass[i] *= 0.02, radius[i] *= 0.3;
+      std::vector<double> rows;
+      const double light_exact = exact_stiffest<3>(bodies, conn, params);
+      const double light_bound = Physics<3>::stiffness_bound(bodies, conn, params, &rows);
+      double per_element = 0;
+      for (std::size_t i = 0; i < n; ++i) per_element = std::max(per_element, rows[i] / mass[i]);
+      INFO("3D light cells, seed " << seed << ": bound " << light_bound << ", per-element " << per_element << ", exact "
+                                   << light_exact);
+      CHECK(light_bound >= light_exact * (1 - 1e-6));
+      CHECK(light_bound <= 0.6 * per_element);
+      std::printf("[physics] light cells: bound / exact %.3g, per-element / exact %.3g\n", light_bound / light_exact,
+                  per_element / light_exact);
     }
   }
   std::printf("[physics] stiffness bound / exact λ_max: worst %.3g (2D), %.3g (3D)\n", worst_2d, worst_3d);

@@ -36,7 +36,6 @@ StepReport Diffuser::step(const Operator& op, std::span<double> p, std::span<con
   const auto n = static_cast<std::size_t>(op.cells);
   const double flux = dt * protein.diffusion;
   const double keep = 1 + dt * protein.decay;
-  for (auto* v : {&inverse_diagonal_, &rhs_, &x_, &r_, &d_, &q_}) v->resize(n);
   const std::size_t chunks = chunk_count(n);
   partial_.resize(chunks);
   // Sums the per-chunk partials in chunk order (the same bits for any thread count).
@@ -45,6 +44,26 @@ StepReport Diffuser::step(const Operator& op, std::span<double> p, std::span<con
     for (const auto& part : partial_) s += part[static_cast<std::size_t>(k)];
     return s;
   };
+  StepReport report;
+  if (flux == 0) {
+    // Nothing moves between cells: the system is diagonal, (1 + dt C) P_new = P_old + dt s,
+    // and solved exactly cell by cell (no iteration; with C = 0 the amount is kept exactly).
+    for_chunks(runner, chunks, [&](std::size_t c) {
+      const ChunkRange rows = chunk_range(c, n);
+      int clamped = 0;
+      for (std::size_t i = rows.begin; i < rows.end; ++i) {
+        const double v = (p[i] + (source.empty() ? 0.0 : dt * source[i])) / keep;
+        const double kept = std::clamp(v, 0.0, 1.0);
+        clamped += kept != v;
+        p[i] = kept;
+      }
+      partial_[c][0] = clamped;
+    });
+    report.clamped_cells = static_cast<int>(total(0));
+    report.bytes = static_cast<double>((source.empty() ? 16 : 24) * n);  // p in (+ source), p out
+    return report;
+  }
+  for (auto* v : {&inverse_diagonal_, &rhs_, &x_, &r_, &d_, &q_}) v->resize(n);
   double* x = x_.data();
   double* r = r_.data();
   double* d = d_.data();
@@ -72,7 +91,6 @@ StepReport Diffuser::step(const Operator& op, std::span<double> p, std::span<con
   });
   const double bb = total(0);
   double rz = total(1);
-  StepReport report;
   const double goal = tolerance * tolerance * bb;
   const int cap = max_iterations > 0 ? max_iterations : 4 * op.cells + 100;
   double rr = 0;

@@ -115,8 +115,10 @@ struct StepReport {
 // (C = 0) Σ V P is conserved. Steady states are exact for any dt. source[i] is cell i's net
 // rate Σ a_g (produce − consume), length cells (empty = no source).
 // Solved by conjugate gradients with the Jacobi preconditioner (the matrix is diagonally
-// dominant; for the usual dt D / h² << 1 a handful of iterations), warm-started from P_old,
+// dominant; for the usual dt D / h² << 1 a handful of iterations), warm-started from P_old
+// (or the caller's guess),
 // on fixed row chunks with per-chunk partial sums: bit-identical for any thread count.
+// Without diffusion (D = 0) the matrix is diagonal and each cell is solved exactly, in one pass.
 // A Diffuser keeps its vectors between calls: no allocation once warm.
 class Diffuser {
  public:

@@ -263,11 +263,14 @@ bool Simulation::stage_kernel() {
 bool Simulation::stage_proteins() {
   Complex& k = org_.complex;
   const double dt = genome_.dt;
-  bool transport = false;
-  for (const GenomeSpec::Protein& spec : genome_.proteins) transport |= spec.diffusion != 0 || spec.decay != 0;
+  bool transport = false, diffusion = false;  // some protein decays or diffuses / diffuses
+  for (const GenomeSpec::Protein& spec : genome_.proteins) {
+    transport |= spec.diffusion != 0 || spec.decay != 0;
+    diffusion |= spec.diffusion != 0;
+  }
   if (transport && k.dim() == 3) update_operator_3d();  // --- 3D ---
-  else if (transport) {
-    if (topology_changed_) rebuild_adjacency();
+  else if (transport && topology_changed_) rebuild_adjacency();
+  if (diffusion && k.dim() == 2) {  // decay alone needs no operator (the solve is per cell)
     const size_t n = adj_.cells();
     cx_.resize(n);
     cy_.resize(n);

@@ -214,6 +214,25 @@ TEST_CASE("update_operator_2d from the cells' incidence on threads equals the se
   CHECK(clamped_seen > 0);  // the clamp path was exercised
 }
 
+TEST_CASE("A protein that does not diffuse is solved exactly, cell by cell", "[sim][step][diffusion]") {
+  const test::Mesh2 m = test::grid(30, 20, 1.0, 0.25, 4, true);
+  const diffusion::Operator op = diffusion::build_operator_2d(m.x, m.y, m.triangles);
+  std::mt19937 rng(6);
+  std::uniform_real_distribution<double> u(0, 1);
+  const std::size_t n = static_cast<std::size_t>(op.cells);
+  std::vector<double> p(n), source(n);
+  for (double& v : p) v = u(rng);
+  for (double& v : source) v = 20 * u(rng) - 10;  // some cells leave [0, 1]: clamped
+  diffusion::Diffuser solver;
+  for (double decay : {0.0, 0.3}) {
+    std::vector<double> got = p;
+    const diffusion::StepReport r = solver.step(op, got, source, {0.0, decay}, 0.1);
+    CHECK(r.iterations == 0);
+    CHECK(r.clamped_cells > 0);
+    for (std::size_t i = 0; i < n; ++i) CHECK(got[i] == std::clamp((p[i] + 0.1 * source[i]) / (1 + 0.1 * decay), 0.0, 1.0));
+  }
+}
+
 TEST_CASE("A diffusion solve's first iterate changes only its iteration count", "[sim][step][diffusion]") {
   const test::Mesh2 m = test::grid(60, 40, 1.0, 0.25, 4, true);
   const diffusion::Operator op = diffusion::build_operator_2d(m.x, m.y, m.triangles);

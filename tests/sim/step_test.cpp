@@ -214,15 +214,30 @@ TEST_CASE("update_operator_2d from the cells' incidence on threads equals the se
   CHECK(clamped_seen > 0);  // the clamp path was exercised
 }
 
-TEST_CASE("A protein that does not diffuse is solved exactly, cell by cell", "[sim][step][diffusion]") {
-  const test::Mesh2 m = test::grid(30, 20, 1.0, 0.25, 4, true);
-  const diffusion::Operator op = diffusion::build_operator_2d(m.x, m.y, m.triangles);
-  std::mt19937 rng(6);
+namespace {
+
+// A jittered grid's operator with random values in [0, 1] and sources in [shift, shift + scale).
+struct Field {
+  diffusion::Operator op;
+  std::vector<double> p, source;
+};
+Field random_field(int columns, int rows, unsigned seed, double scale, double shift) {
+  const test::Mesh2 m = test::grid(columns, rows, 1.0, 0.25, 4, true);
+  Field f{diffusion::build_operator_2d(m.x, m.y, m.triangles), {}, {}};
+  std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
-  const std::size_t n = static_cast<std::size_t>(op.cells);
-  std::vector<double> p(n), source(n);
-  for (double& v : p) v = u(rng);
-  for (double& v : source) v = 20 * u(rng) - 10;  // some cells leave [0, 1]: clamped
+  f.p.resize(static_cast<std::size_t>(f.op.cells));
+  f.source.resize(f.p.size());
+  for (double& v : f.p) v = u(rng);
+  for (double& v : f.source) v = scale * u(rng) + shift;
+  return f;
+}
+
+}  // namespace
+
+TEST_CASE("A protein that does not diffuse is solved exactly, cell by cell", "[sim][step][diffusion]") {
+  const auto [op, p, source] = random_field(30, 20, 6, 20, -10);  // some cells leave [0, 1]: clamped
+  const std::size_t n = p.size();
   diffusion::Diffuser solver;
   for (double decay : {0.0, 0.3}) {
     std::vector<double> got = p;
@@ -234,14 +249,8 @@ TEST_CASE("A protein that does not diffuse is solved exactly, cell by cell", "[s
 }
 
 TEST_CASE("A diffusion solve's first iterate changes only its iteration count", "[sim][step][diffusion]") {
-  const test::Mesh2 m = test::grid(60, 40, 1.0, 0.25, 4, true);
-  const diffusion::Operator op = diffusion::build_operator_2d(m.x, m.y, m.triangles);
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> u(0, 1);
-  const std::size_t n = static_cast<std::size_t>(op.cells);
-  std::vector<double> start(n), source(n);
-  for (double& v : start) v = u(rng);
-  for (double& v : source) v = 0.1 * u(rng) - 0.05;
+  const auto [op, start, source] = random_field(60, 40, 5, 0.1, -0.05);
+  const std::size_t n = start.size();
   const diffusion::Protein protein{2.0, 0.1};
   diffusion::Diffuser solver;
   std::vector<double> plain = start;

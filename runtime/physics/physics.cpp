@@ -116,9 +116,9 @@ double simplex_curvature(const Measure<Dim>& m, const std::array<Vec<Dim>, Dim +
   if constexpr (Dim == 2) {
     hessian_norm = std::sqrt(3.0) / 2;
   } else {
-    double l[4][4];
+    double l[4][4];  // |p_i − p_j| = |p_j − p_i| exactly: each pair once
     for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j) l[i][j] = norm<3>(sub<3>(p[i], p[j]));
+      for (int j = i + 1; j < 4; ++j) l[i][j] = l[j][i] = norm<3>(sub<3>(p[i], p[j]));
     hessian_norm = 0;
     for (int a = 0; a < 4; ++a) {  // face opposite a: the other three corners
       const int b = (a + 1) % 4, c = (a + 2) % 4, d = (a + 3) % 4;
@@ -283,27 +283,19 @@ double measure_value(const double* p0, const double* p1, const double* p2, const
   return (b[0] * cd[0] + b[1] * cd[1] + b[2] * cd[2]) / 6;
 }
 
-// 6 ∂volume/∂p_v of the tetrahedron with corners p (3 values each): measure()'s gradient[v]
-// before its division by 6 (folded into the element's force factor).
+// 6 ∂volume/∂p_v of the tetrahedron with corners p (3 values each), one cross product of two
+// edges of the face opposite v: (p2−p0)×(p3−p0), (p3−p0)×(p1−p0), (p1−p0)×(p2−p0) for v = 1, 2, 3
+// (measure()'s gradients before their division by 6, folded into the element's force factor) and
+// (p3−p1)×(p2−p1) for v = 0 (equal to minus their sum).
 void volume_gradient6(const double* const* p, int v, double* g) {
-  const double* p0 = p[0];
-  const double b[3] = {p[1][0] - p0[0], p[1][1] - p0[1], p[1][2] - p0[2]};
-  const double c[3] = {p[2][0] - p0[0], p[2][1] - p0[1], p[2][2] - p0[2]};
-  const double d[3] = {p[3][0] - p0[0], p[3][1] - p0[1], p[3][2] - p0[2]};
-  const auto cross_into = [](const double* x, const double* y, double* out) {
-    out[0] = x[1] * y[2] - x[2] * y[1];
-    out[1] = x[2] * y[0] - x[0] * y[2];
-    out[2] = x[0] * y[1] - x[1] * y[0];
-  };
-  if (v == 0) {
-    double cd[3], db[3], bc[3];
-    cross_into(c, d, cd);
-    cross_into(d, b, db);
-    cross_into(b, c, bc);
-    for (int k = 0; k < 3; ++k) g[k] = -(cd[k] + db[k] + bc[k]);
-    return;
-  }
-  cross_into(v == 1 ? c : v == 2 ? d : b, v == 1 ? d : v == 2 ? b : c, g);  // cd, db or bc
+  const double* o = p[v == 0 ? 1 : 0];
+  const double* a = p[v == 0 ? 3 : v == 1 ? 2 : v == 2 ? 3 : 1];
+  const double* b = p[v == 0 ? 2 : v == 1 ? 3 : v == 2 ? 1 : 2];
+  const double x[3] = {a[0] - o[0], a[1] - o[1], a[2] - o[2]};
+  const double y[3] = {b[0] - o[0], b[1] - o[1], b[2] - o[2]};
+  g[0] = x[1] * y[2] - x[2] * y[1];
+  g[1] = x[2] * y[0] - x[0] * y[2];
+  g[2] = x[0] * y[1] - x[1] * y[0];
 }
 
 // A simplex's part of the block bound at each corner v (3D): λ_max(2kv g_v g_vᵀ) / m_v = 2kv |g_v|² /

@@ -141,6 +141,10 @@ int main(int argc, char** argv) {
     mesh.nbr_list = a.neighbour;
     measure("Detector3::detect", repeats, [&] { detector.detect(mesh); });
     std::printf("    (%zu contacts, %zu point tests)\n", detector.contacts().size(), detector.stats().candidate_tests);
+    collision::Mesh3 boundary_mesh = mesh;
+    boundary_mesh.tested = a.on_boundary;
+    measure("Detector3::detect (boundary)", repeats, [&] { detector.detect(boundary_mesh); });
+    std::printf("    (%zu contacts, %zu point tests)\n", detector.contacts().size(), detector.stats().candidate_tests);
     std::size_t inverted = 0;
     measure("inverted scan", repeats, [&] {
       inverted = 0;

@@ -3,6 +3,7 @@
 # finding the installed stdlib. Scripts take the sdsc path and an output directory.
 set(SDS_STDLIB_TESTS gradient segments turing symmetry doc)
 list(APPEND SDS_STDLIB_TESTS tentacles limb)
+list(APPEND SDS_STDLIB_TESTS thorns)
 foreach(name ${SDS_STDLIB_TESTS})
   add_test(NAME stdlib/${name}
            COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.py
@@ -41,3 +42,7 @@ add_test(NAME stdlib/install
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install-work -DSTDLIB_TESTS=${CMAKE_CURRENT_SOURCE_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 set_tests_properties(stdlib/install PROPERTIES LABELS stdlib TIMEOUT 120)
+
+# std.thorns (examples/thorns.genome, 3D, ~1500 cells, 1400 steps, ~15 s CPU a run): two seeds
+# and a control whose thorns start after the run.
+set_tests_properties(stdlib/thorns PROPERTIES TIMEOUT 600)

@@ -5,18 +5,21 @@ from the run's own .vtu frames, for several seeds; a control whose thorns never 
 Spots: at the frame where thorns start (time = onset), the connected components (through the
 run's own tetrahedra) of surface cells (faces of one tetrahedron only) where the activator
 is above 2 A* (gene spot). Thorns: at the last frame, the connected components of tissue
-`thorn` whose outermost cell stands at least HEIGHT above the body's surface around it. Promised and checked:
+`thorn` whose outermost cell stands at least HEIGHT above the body's surface around it.
+Promised and checked:
 - one thorn per spot: as many thorns as spots, and at least MIN_SPOTS spots;
 - each thorn sits at a spot: its cells include cells of exactly one spot (cell ids are stable:
   the run has no deaths, a division keeps the mother's id), and every spot has one thorn;
   seen from the centre, its tip is nearer that spot's centroid than any other spot's;
 - spikes, not bumps: each thorn is taller than wide. Height: its tip's distance from the
   centre minus the body's radius under it (the median over the body's surface cells within
-  BODY_ANGLE of the tip); width: its full width at half height,
-  twice the largest reach from the thorn's axis (centre to tip: a cell's distance from it plus
-  its radius) of its cells at least half its height above the body (a cone is half as wide there as at its base, a dome 0.87 as wide);
+  BODY_ANGLE of the tip); width: its full width at half height, twice the largest reach from
+  the thorn's axis (centre to tip: a cell's distance from it plus its radius) of its cells at
+  least half its height above the body (a cone is half as wide there as at its base, a dome
+  0.87 as wide);
 - thorn cells outside the thorns (patches that did not rise) are at most a third of all thorn cells;
 - control (--set onset=1000, 800 steps: thorns start after the run): spots form, no thorn grows.
+Seeds 1 and 2 by default (seed 3 passes too: run it with `test_thorns.py SDSC OUT 1 2 3`).
 Usage: test_thorns.py SDSC OUT_DIR [SEED...]"""
 import math, os, sys
 

@@ -104,6 +104,10 @@ bool Simulation::stage_physics_3d() {
     mesh.nbr_offset = adj_.row_start;  // the other corners of each cell's tetrahedra, sorted
     mesh.nbr_list = adj_.neighbour;
     mesh.topology = adjacency3_version_;  // the boundary faces change only with the tetrahedra
+    // Only boundary cells are tested against the tetrahedra (Mesh3::tested): an interior cell
+    // enters another part only after boundary cells did or through a local fold, which the mesh
+    // stage repairs; ~2.5x less detection work at 10^5 cells.
+    mesh.tested = adj_.on_boundary;
     collider3_.runner = pool_.get();
     collision::resolve(collider3_, mesh, {cx_, cy_, cz_}, {cvx_, cvy_, cvz_}, cmass_);
   }

@@ -167,11 +167,11 @@ bool resolve_shape(model::Shape& s, const std::vector<double>& params, std::stri
 }
 
 std::optional<Organism> make_embryo(const model::Model& m, const std::vector<double>& params, std::string* error) {
-  return make_embryo(m, m.shape, params, error);
+  return make_embryo(m, m.shape, params, m.world.seed, error);
 }
 
 std::optional<Organism> make_embryo(const model::Model& m, const model::Shape& s, const std::vector<double>& params,
-                                    std::string* error) {
+                                    std::uint64_t seed, std::string* error) {
   // A count beyond world.max_cells would fail after the mesher's work (hours for 10^9 cells):
   // refuse it first, as the run's max_cells failure (spec §7, exit 3).
   if (s.cells > m.world.max_cells) {
@@ -232,7 +232,7 @@ std::optional<Organism> make_embryo(const model::Model& m, const model::Shape& s
       ctx.neighbours = static_cast<double>(cx.valence(c));
       ctx.boundary = cx.dim() == 3 ? topo3d::on_boundary(cx, c) : cx.on_boundary(c);  // --- 3D ---
       ctx.id = cx.id(c);
-      ctx.seed = m.world.seed;
+      ctx.seed = seed;
       if (num(r.where, ctx) == 0) continue;
       switch (r.kind) {
         case model::EmbryoRuleKind::Tissue: org.tissue[c] = r.target; break;

@@ -191,7 +191,7 @@ RunOutcome run_genome(const model::Model& m, const std::string& genome_path, con
 
   model::Shape shape = m.shape;
   if (!resolve_shape(shape, params, &err)) return failed("cannot build the embryo: " + err);
-  std::optional<Organism> embryo = make_embryo(m, shape, params, &err);
+  std::optional<Organism> embryo = make_embryo(m, shape, params, spec.seed, &err);
   if (!embryo) return failed("cannot build the embryo: " + err);
   if (static_cast<int64_t>(embryo->complex.cell_count()) > m.world.max_cells)
     return failed("the embryo has " + std::to_string(embryo->complex.cell_count()) + " cells, more than world.max_cells = " +

@@ -115,4 +115,16 @@ def cells_after(out, *args):
 default, more = cells_after("seg_default"), cells_after("seg_more", "--set", "cells=2400")
 assert abs(default - 600) <= 0.05 * 600 and abs(more - 2400) <= 0.05 * 2400, (default, more)
 print(f"--set cells: {default} cells by default, {more} with cells=2400")
+
+# 5. --seed reaches the embryo's random(): grow.genome sets `born = random()` on its boundary.
+def embryo_born(out, *args):
+    p = run(g, os.path.join(WORK, out), "--steps", "1", "--format", "vtu", *args)
+    pvd = ET.parse(os.path.join(WORK, out, "series.pvd")).getroot()
+    first = [d.get("file") for d in pvd.iter("DataSet")][0]
+    born = read_vtu(os.path.join(WORK, out, first))[1][("PointData", "born")]
+    return [b for b in born if b != 0]
+a, a2, b = embryo_born("seed_a", "--seed", "11"), embryo_born("seed_a2", "--seed", "11"), embryo_born("seed_b", "--seed", "12")
+assert len(a) > 20 and a == a2, (len(a), a[:3], a2[:3])
+assert a != b, "--seed did not change the embryo's random() values"
+print(f"--seed: the embryo's random() values follow the run's seed ({len(a)} boundary cells)")
 print("run_2d: ok")

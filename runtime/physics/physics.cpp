@@ -283,20 +283,11 @@ double measure_value(const double* p0, const double* p1, const double* p2, const
   return (b[0] * cd[0] + b[1] * cd[1] + b[2] * cd[2]) / 6;
 }
 
-// 6 ∂volume/∂p_v of the tetrahedron with corners p (3 values each), one cross product of two
-// edges of the face opposite v: (p2−p0)×(p3−p0), (p3−p0)×(p1−p0), (p1−p0)×(p2−p0) for v = 1, 2, 3
-// (measure()'s gradients before their division by 6, folded into the element's force factor) and
-// (p3−p1)×(p2−p1) for v = 0 (equal to minus their sum).
-void volume_gradient6(const double* const* p, int v, double* g) {
-  const double* o = p[v == 0 ? 1 : 0];
-  const double* a = p[v == 0 ? 3 : v == 1 ? 2 : v == 2 ? 3 : 1];
-  const double* b = p[v == 0 ? 2 : v == 1 ? 3 : v == 2 ? 1 : 2];
-  const double x[3] = {a[0] - o[0], a[1] - o[1], a[2] - o[2]};
-  const double y[3] = {b[0] - o[0], b[1] - o[1], b[2] - o[2]};
-  g[0] = x[1] * y[2] - x[2] * y[1];
-  g[1] = x[2] * y[0] - x[0] * y[2];
-  g[2] = x[0] * y[1] - x[1] * y[0];
-}
+// 6 ∂volume/∂p_v of a tetrahedron (p0, p1, p2, p3) is one cross product of two edges of the face
+// opposite v, (p_a − p_o) × (p_b − p_o) with (o, a, b) = kFace[v]: (p2−p0)×(p3−p0), (p3−p0)×(p1−p0),
+// (p1−p0)×(p2−p0) for v = 1, 2, 3 (measure()'s gradients before their division by 6, folded into
+// the element's force factor) and (p3−p1)×(p2−p1) for v = 0 (equal to minus their sum).
+constexpr int kFace[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
 
 // A simplex's part of the block bound at each corner v (3D): λ_max(2kv g_v g_vᵀ) / m_v = 2kv |g_v|² /
 // m_v for its diagonal block (λ_max of a sum is at most the sum of the λ_max), and Σ_{w≠v}
@@ -491,14 +482,22 @@ void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>&
       for (std::int32_t j = simplex_start[i]; j < simplex_start[i + 1]; ++j) {
         const auto corner = static_cast<std::size_t>(corner_items[j]);
         const std::size_t s = corner / C;
-        const auto& simplex = simplices[s];
-        const double* p[C];
-        for (int v = 0; v < C; ++v) p[v] = x + static_cast<std::size_t>(simplex[v]) * Dim;
         double g[Dim];
         if constexpr (Dim == 2) {
+          const auto& simplex = simplices[s];
+          const double* p[C];
+          for (int v = 0; v < C; ++v) p[v] = x + static_cast<std::size_t>(simplex[v]) * Dim;
           measure_gradient_2d(p, static_cast<int>(corner % C), g);
         } else {
-          volume_gradient6(p, static_cast<int>(corner % C), g);
+          const std::int32_t* q = face_[static_cast<std::size_t>(j)].data();  // kFace's cells, see prepare()
+          const double* po = x + static_cast<std::size_t>(q[0]) * 3;
+          const double* pa = x + static_cast<std::size_t>(q[1]) * 3;
+          const double* pb = x + static_cast<std::size_t>(q[2]) * 3;
+          const double u[3] = {pa[0] - po[0], pa[1] - po[1], pa[2] - po[2]};
+          const double w[3] = {pb[0] - po[0], pb[1] - po[1], pb[2] - po[2]};
+          g[0] = u[1] * w[2] - u[2] * w[1];
+          g[1] = u[2] * w[0] - u[0] * w[2];
+          g[2] = u[0] * w[1] - u[1] * w[0];
         }
         const double scale = simplex_scale[s];
         for (int k = 0; k < Dim; ++k) f[k] += scale * g[k];
@@ -581,6 +580,7 @@ void Physics<Dim>::prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& c
   x_next_.resize(n * Dim);
   inv_sqrt_mass_.resize(n);
   edge_other_.resize(inc.edges.size());
+  if constexpr (Dim == 3) face_.resize(inc.simplices.size());
   for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
     const ChunkRange r = chunk_range(chunk, n);
     for (std::size_t i = r.begin; i < r.end; ++i) {
@@ -590,6 +590,13 @@ void Physics<Dim>::prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& c
         const std::int32_t item = inc.edges[static_cast<std::size_t>(j)];
         edge_other_[static_cast<std::size_t>(j)] = connectivity.edges[static_cast<std::size_t>(item >> 1)][1 - (item & 1)];
       }
+      if constexpr (Dim == 3)
+        for (std::int32_t j = inc.simplex_start[i]; j < inc.simplex_start[i + 1]; ++j) {
+          const auto corner = static_cast<std::size_t>(inc.simplices[static_cast<std::size_t>(j)]);
+          const auto& t = connectivity.simplices[corner / 4];
+          const int* f = kFace[corner % 4];
+          face_[static_cast<std::size_t>(j)] = {t[f[0]], t[f[1]], t[f[2]]};
+        }
     }
   });
 }

@@ -126,6 +126,9 @@ class Physics {
   // Hessian eigenvalue bound; per edge incidence (Incidence::edges) the other cell.
   std::vector<double> edge_scale_, simplex_scale_, simplex_row_;
   std::vector<std::int32_t> edge_other_;
+  // 3D: per simplex incidence (Incidence::simplices) the cells (o, a, b) of the face opposite the
+  // corner, ordered so that its volume gradient is (x_a − x_o) × (x_b − x_o) / 6.
+  std::vector<std::array<std::int32_t, 3>> face_;
   // The incidence when the connectivity brings none.
   std::vector<std::int32_t> own_edge_start_, own_edges_, own_simplex_start_, own_simplices_;
 };

@@ -148,9 +148,10 @@ assert "3D" in p.stderr, p.stderr
 print("formats: ok")
 
 # 4. The limb bud (examples/limb.genome, issue 5): the organism, a sphere at first, grows out
-# along x (towards the AER) into a bud longer than it is wide. The example runs 700 steps
-# (~5 s); after 500 (337 cells) length/width is 1.35, 1.21-1.35 for nearby growth rates
-# (0.045, 0.055) and cell counts (280, 330), so 1.1 has a margin.
+# along x (towards the AER) into a bud longer than it is wide. The example runs 1000 steps
+# (~15 s); after 500 (417 cells) length/width is 1.83, 1.37-1.70 for nearby growth rates
+# (0.09, 0.11) and cell counts (280, 330), so 1.1 has a margin (1.22 without growth: the
+# ridge's pull alone).
 limb = os.path.join(ROOT, "examples", "limb.genome")
 lo = os.path.join(WORK, "limb")
 run(limb, lo, "--steps", "500", "--every", "500", "--format", "vtu")

@@ -29,8 +29,9 @@ set_tests_properties(stdlib/phyllotaxis_angle PROPERTIES DISABLED TRUE)
 
 # 3D outcomes: std.tentacles runs 3D organisms of ~1500 cells for 600 steps, two settings on
 # three seeds each (6 runs, two at a time: about 60 s of CPU, 4 min wall on a loaded machine);
-# std.limb's 2x elongation is not reached yet (examples/limb.genome ends at 1.47, 1.62 at
-# best; see tests/stdlib/test_limb.py and docs/stdlib.md), so that test is registered DISABLED.
+# std.limb's 2x elongation is not reached yet (examples/limb.genome ends at 1.82 at step 1000,
+# 1.30-1.83 nearby; see tests/stdlib/test_limb.py and docs/stdlib.md), so that test is
+# registered DISABLED.
 set_tests_properties(stdlib/tentacles stdlib/limb PROPERTIES TIMEOUT 300)
 set_tests_properties(stdlib/tentacles PROPERTIES TIMEOUT 900)
 set_tests_properties(stdlib/limb PROPERTIES DISABLED TRUE)

@@ -4,9 +4,9 @@ the AER axis (x: the ridge starts at the +x pole) is at least twice its width (t
 its extents in y and z), measured from the run's own first and last .vtu frames; the embryo
 starts as a sphere (length/width within 5% of 1), so the elongation is grown, and the ridge
 (tissue aer) is at the distal end of the final bud.
-Not yet reached: the example (700 steps, ~5 s) ends at 1.47, 1.62 at best (step 1000; see
-docs/stdlib.md); registered in tests/stdlib/CMakeLists.txt but DISABLED until it is; run it
-directly to measure.
+Not yet reached: the example (1000 steps, ~15 s) ends at 1.82, 1.30-1.83 for nearby settings
+(see docs/stdlib.md); registered in tests/stdlib/CMakeLists.txt but DISABLED until it is; run
+it directly to measure.
 Usage: test_limb.py SDSC OUT_DIR [--steps N]"""
 import os, sys
 

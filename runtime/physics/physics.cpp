@@ -311,13 +311,6 @@ void corner_blocks(const Measure<3>& m, const std::array<Vec<3>, 4>& p, double e
   }
 }
 
-void measure_gradient_2d(const double* const* p, int v, double* g) {
-  const double* b = p[(v + 1) % 3];
-  const double* c = p[(v + 2) % 3];
-  g[0] = 0.5 * (b[1] - c[1]);
-  g[1] = 0.5 * (c[0] - b[0]);
-}
-
 }  // namespace
 
 // Per edge and per simplex, in one parallel section (edge chunks, then simplex chunks), at the
@@ -445,7 +438,7 @@ double Physics<Dim>::block_bound(const Bodies<Dim>& bodies, const Incidence& inc
 // x_ and the drifted positions written to x_next_ (the other cells still read x_); a cell writes
 // only its own state.
 template <int Dim>
-void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
+void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>& /*connectivity*/,
                              const Incidence& incidence, const Params& params, const CellUpdate& update) {
   constexpr int C = Dim + 1;
   const std::size_t n = bodies.mass.size();
@@ -466,7 +459,6 @@ void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>&
     const double* simplex_scale = simplex_scale_.data();
     const double* x = x_.data();
     double* x_next = x_next_.data();
-    const auto* simplices = connectivity.simplices.data();
     for (std::size_t i = r.begin; i < r.end; ++i) {
       const double* xi = x + i * Dim;
       double f[Dim];
@@ -484,10 +476,11 @@ void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>&
         const std::size_t s = corner / C;
         double g[Dim];
         if constexpr (Dim == 2) {
-          const auto& simplex = simplices[s];
-          const double* p[C];
-          for (int v = 0; v < C; ++v) p[v] = x + static_cast<std::size_t>(simplex[v]) * Dim;
-          measure_gradient_2d(p, static_cast<int>(corner % C), g);
+          const std::int32_t* q = face_[static_cast<std::size_t>(j)].data();  // the next two corners, see prepare()
+          const double* b = x + static_cast<std::size_t>(q[0]) * 2;
+          const double* c = x + static_cast<std::size_t>(q[1]) * 2;
+          g[0] = 0.5 * (b[1] - c[1]);
+          g[1] = 0.5 * (c[0] - b[0]);
         } else {
           const std::int32_t* q = face_[static_cast<std::size_t>(j)].data();  // kFace's cells, see prepare()
           const double* po = x + static_cast<std::size_t>(q[0]) * 3;
@@ -580,7 +573,7 @@ void Physics<Dim>::prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& c
   x_next_.resize(n * Dim);
   inv_sqrt_mass_.resize(n);
   edge_other_.resize(inc.edges.size());
-  if constexpr (Dim == 3) face_.resize(inc.simplices.size());
+  face_.resize(inc.simplices.size());
   for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
     const ChunkRange r = chunk_range(chunk, n);
     for (std::size_t i = r.begin; i < r.end; ++i) {
@@ -590,13 +583,17 @@ void Physics<Dim>::prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& c
         const std::int32_t item = inc.edges[static_cast<std::size_t>(j)];
         edge_other_[static_cast<std::size_t>(j)] = connectivity.edges[static_cast<std::size_t>(item >> 1)][1 - (item & 1)];
       }
-      if constexpr (Dim == 3)
-        for (std::int32_t j = inc.simplex_start[i]; j < inc.simplex_start[i + 1]; ++j) {
-          const auto corner = static_cast<std::size_t>(inc.simplices[static_cast<std::size_t>(j)]);
-          const auto& t = connectivity.simplices[corner / 4];
+      for (std::int32_t j = inc.simplex_start[i]; j < inc.simplex_start[i + 1]; ++j) {
+        const auto corner = static_cast<std::size_t>(inc.simplices[static_cast<std::size_t>(j)]);
+        const auto& t = connectivity.simplices[corner / (Dim + 1)];
+        if constexpr (Dim == 3) {
           const int* f = kFace[corner % 4];
           face_[static_cast<std::size_t>(j)] = {t[f[0]], t[f[1]], t[f[2]]};
+        } else {
+          const std::size_t v = corner % 3;
+          face_[static_cast<std::size_t>(j)] = {t[(v + 1) % 3], t[(v + 2) % 3], 0};
         }
+      }
     }
   });
 }

@@ -126,8 +126,10 @@ class Physics {
   // Hessian eigenvalue bound; per edge incidence (Incidence::edges) the other cell.
   std::vector<double> edge_scale_, simplex_scale_, simplex_row_;
   std::vector<std::int32_t> edge_other_;
-  // 3D: per simplex incidence (Incidence::simplices) the cells (o, a, b) of the face opposite the
-  // corner, ordered so that its volume gradient is (x_a − x_o) × (x_b − x_o) / 6.
+  // Per simplex incidence (Incidence::simplices) the cells of the face opposite the corner: in
+  // 3D (o, a, b), ordered so that the corner's volume gradient is (x_a − x_o) × (x_b − x_o) / 6;
+  // in 2D (b, c, unused), the next two corners counter-clockwise, the area gradient being
+  // ((y_b − y_c), (x_c − x_b)) / 2. Listed once per step, so a sub-step reads no simplex.
   std::vector<std::array<std::int32_t, 3>> face_;
   // The incidence when the connectivity brings none.
   std::vector<std::int32_t> own_edge_start_, own_edges_, own_simplex_start_, own_simplices_;

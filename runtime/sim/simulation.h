@@ -157,6 +157,7 @@ class Simulation {
   // is the linear extrapolation 2 P − P_last for a cell that was there, P otherwise.
   std::vector<std::vector<double>> protein_last_;
   std::vector<CellId> protein_last_id_;
+  std::vector<std::uint8_t> collision_tested_;  // 3D: per compact cell, tested for collisions
   static constexpr CellId kNoId = ~CellId(0);
   std::vector<double> before_physics_;  // positions (dim per slot) before the physics stage
   // Compact (live-cell) scratch arrays for the diffusion and physics libraries.

@@ -104,10 +104,22 @@ bool Simulation::stage_physics_3d() {
     mesh.nbr_offset = adj_.row_start;  // the other corners of each cell's tetrahedra, sorted
     mesh.nbr_list = adj_.neighbour;
     mesh.topology = adjacency3_version_;  // the boundary faces change only with the tetrahedra
-    // Only boundary cells are tested against the tetrahedra (Mesh3::tested): an interior cell
-    // enters another part only after boundary cells did or through a local fold, which the mesh
-    // stage repairs; ~2.5x less detection work at 10^5 cells.
-    mesh.tested = adj_.on_boundary;
+    // Only the boundary cells and their neighbours are tested against the tetrahedra
+    // (Mesh3::tested): a deeper cell enters another part only after those did or through a
+    // local fold, which the mesh stage repairs. Boundary cells alone were not enough: arms
+    // pressed hard together pushed cells of the first interior layer in
+    // (tests/surface/collision3d_test.cpp).
+    collision_tested_.resize(n);
+    for_chunks(pool_.get(), chunk_count(n), [&](std::size_t chunk) {
+      const ChunkRange r = chunk_range(chunk, n);
+      for (std::size_t i = r.begin; i < r.end; ++i) {
+        std::uint8_t near = adj_.on_boundary[i];
+        for (std::int32_t j = adj_.row_start[i]; j < adj_.row_start[i + 1] && !near; ++j)
+          near = adj_.on_boundary[static_cast<std::size_t>(adj_.neighbour[static_cast<std::size_t>(j)])];
+        collision_tested_[i] = near;
+      }
+    });
+    mesh.tested = collision_tested_;
     collider3_.runner = pool_.get();
     collision::resolve(collider3_, mesh, {cx_, cy_, cz_}, {cvx_, cvy_, cvz_}, cmass_);
   }

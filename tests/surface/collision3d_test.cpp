@@ -357,8 +357,11 @@ namespace {
 
 // The U's arm tops, pushed towards each other by active forces for `steps` steps of physics
 // (and the collision response, at most `iterations` rounds, when `collide`); returns the
-// most penetrating cells seen at the end of any step.
-std::size_t press_u(bool collide, int steps, double force, int iterations, TetBody& b) {
+// most penetrating cells seen at the end of any step. With `boundary_only` the detector tests
+// only the boundary cells and their neighbours against the tetrahedra, as the 3D step does
+// (Mesh3::tested); the count is still over every cell. (Boundary cells alone let 3 cells of
+// the first interior layer into the other arm at force 1.5.)
+std::size_t press_u(bool collide, int steps, double force, int iterations, TetBody& b, bool boundary_only = false) {
   const test::UShape shape;
   b = test::u_body(shape, 1.0);
   const std::size_t n = b.size();
@@ -372,10 +375,27 @@ std::size_t press_u(bool collide, int steps, double force, int iterations, TetBo
   physics::Params params;
   params.kd = 2, params.kv = 2, params.damping = 1;
   collision::Detector3 detector;
+  std::vector<std::uint8_t> boundary;
+  if (boundary_only) {
+    std::vector<surface::BoundaryFace> faces;
+    surface::SortScratch<4> scratch;
+    std::string error;
+    REQUIRE(surface::boundary_faces(b.tets, faces, scratch, error));
+    boundary.assign(n, 0);
+    for (const auto& f : faces)
+      for (std::int32_t c : f.corners) boundary[static_cast<std::size_t>(c)] = 1;
+    std::vector<std::uint8_t> ring = boundary;  // and their neighbours, as the step tests
+    for (const auto& e : b.edges)
+      if (boundary[static_cast<std::size_t>(e[0])] || boundary[static_cast<std::size_t>(e[1])])
+        ring[static_cast<std::size_t>(e[0])] = ring[static_cast<std::size_t>(e[1])] = 1;
+    boundary = ring;
+  }
   std::size_t worst = 0;
   for (int s = 0; s < steps; ++s) {
     physics.step(bodies, connectivity, params, 0.1);
-    if (collide) collision::resolve(detector, mesh_of(b), {b.x, b.y, b.z}, {vx, vy, vz}, mass, {}, {}, iterations);
+    collision::Mesh3 mesh = mesh_of(b);
+    mesh.tested = boundary;
+    if (collide) collision::resolve(detector, mesh, {b.x, b.y, b.z}, {vx, vy, vz}, mass, {}, {}, iterations);
     worst = std::max(worst, count_penetrating(reference(b, Adjacency::one_ring)));
   }
   return worst;
@@ -410,4 +430,12 @@ TEST_CASE("arms forced past each other are still kept apart (more response round
   TetBody free_body, colliding;
   CHECK(press_u(false, 40, 1.5, 0, free_body) > 20);
   CHECK(press_u(true, 40, 1.5, 32, colliding) == 0);
+}
+
+TEST_CASE("testing only the cells at and next to the boundary, as the 3D step does, keeps the arms apart",
+          "[collision3d]") {
+  // No cell at all (interior ones included) ends a step inside the other arm, at both forces.
+  TetBody colliding;
+  CHECK(press_u(true, 40, 0.8, 8, colliding, true) == 0);
+  CHECK(press_u(true, 40, 1.5, 32, colliding, true) == 0);
 }

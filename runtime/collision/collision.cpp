@@ -201,6 +201,12 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
       }
     return false;
   };
+  // False when box [x0,x1]×[y0,y1] certainly holds no boundary vertex (a box beyond the
+  // grid's range is left to the lookup).
+  auto box_may_hold = [&](double x0, double y0, double x1, double y1) {
+    if (!(std::abs(x0) < limit && std::abs(x1) < limit && std::abs(y0) < limit && std::abs(y1) < limit)) return true;
+    return may_hold(cell_of(x0), cell_of(y0), cell_of(x1), cell_of(y1));
+  };
   inside_tri_.assign(n, -1);
   // Candidate triangles, kept between calls as a Verlet list keeps neighbours: a triangle
   // whose bounding box, inflated by the skin, meets no boundary vertex's grid cell cannot hold
@@ -241,10 +247,7 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
         const double y0 = std::min({mesh.y[t[0]], mesh.y[t[1]], mesh.y[t[2]]}) - skin;
         const double x1 = std::max({mesh.x[t[0]], mesh.x[t[1]], mesh.x[t[2]]}) + skin;
         const double y1 = std::max({mesh.y[t[0]], mesh.y[t[1]], mesh.y[t[2]]}) + skin;
-        if (std::abs(x0) < limit && std::abs(x1) < limit && std::abs(y0) < limit && std::abs(y1) < limit &&
-            !may_hold(cell_of(x0), cell_of(y0), cell_of(x1), cell_of(y1)))
-          continue;
-        out.push_back(static_cast<std::int32_t>(ti));
+        if (box_may_hold(x0, y0, x1, y1)) out.push_back(static_cast<std::int32_t>(ti));
       }
     });
     candidates_.clear();
@@ -275,9 +278,7 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
       const double cx = mesh.x[t[2]], cy = mesh.y[t[2]];
       const double x0 = std::min({ax, bx, cx}), y0 = std::min({ay, by, cy});
       const double x1 = std::max({ax, bx, cx}), y1 = std::max({ay, by, cy});
-      if (std::abs(x0) < limit && std::abs(x1) < limit && std::abs(y0) < limit && std::abs(y1) < limit &&
-          !may_hold(cell_of(x0), cell_of(y0), cell_of(x1), cell_of(y1)))
-        continue;
+      if (!box_may_hold(x0, y0, x1, y1)) continue;
       for_vertices_in_box(x0, y0, x1, y1, [&](std::int32_t v) {
         ++tests;
         if (!in_triangle(mesh.x[v], mesh.y[v], ax, ay, bx, by, cx, cy)) return;

@@ -44,22 +44,27 @@ StepReport Diffuser::step(const Operator& op, std::span<double> p, std::span<con
     for (const auto& part : partial_) s += part[static_cast<std::size_t>(k)];
     return s;
   };
-  StepReport report;
-  if (flux == 0) {
-    // Nothing moves between cells: the system is diagonal, (1 + dt C) P_new = P_old + dt s,
-    // and solved exactly cell by cell (no iteration; with C = 0 the amount is kept exactly).
+  // p[i] = value(i) clamped to [0, 1], in chunks; returns how many values were clamped.
+  auto store_clamped = [&](auto&& value) {
     for_chunks(runner, chunks, [&](std::size_t c) {
       const ChunkRange rows = chunk_range(c, n);
       int clamped = 0;
       for (std::size_t i = rows.begin; i < rows.end; ++i) {
-        const double v = (p[i] + (source.empty() ? 0.0 : dt * source[i])) / keep;
+        const double v = value(i);
         const double kept = std::clamp(v, 0.0, 1.0);
         clamped += kept != v;
         p[i] = kept;
       }
       partial_[c][0] = clamped;
     });
-    report.clamped_cells = static_cast<int>(total(0));
+    return static_cast<int>(total(0));
+  };
+  StepReport report;
+  if (flux == 0) {
+    // Nothing moves between cells: the system is diagonal, (1 + dt C) P_new = P_old + dt s,
+    // and solved exactly cell by cell (no iteration; with C = 0 the amount is kept exactly).
+    report.clamped_cells =
+        store_clamped([&](std::size_t i) { return (p[i] + (source.empty() ? 0.0 : dt * source[i])) / keep; });
     report.bytes = static_cast<double>((source.empty() ? 16 : 24) * n);  // p in (+ source), p out
     return report;
   }
@@ -155,18 +160,7 @@ StepReport Diffuser::step(const Operator& op, std::span<double> p, std::span<con
   const double target = total(0), amount = total(1), volume = total(2);
   const double delta = (target - amount) / volume;
   report.mass_fix = target != 0 ? std::abs(target - amount) / std::abs(target) : 0.0;
-  for_chunks(runner, chunks, [&](std::size_t c) {
-    const ChunkRange rows = chunk_range(c, n);
-    int clamped = 0;
-    for (std::size_t i = rows.begin; i < rows.end; ++i) {
-      const double v = x[i] + delta;
-      const double kept = std::clamp(v, 0.0, 1.0);
-      clamped += kept != v;
-      p[i] = kept;
-    }
-    partial_[c][0] = clamped;
-  });
-  report.clamped_cells = static_cast<int>(total(0));
+  report.clamped_cells = store_clamped([&](std::size_t i) { return x[i] + delta; });
   const double rows = static_cast<double>(n), entries = static_cast<double>(op.row_start[op.cells]);
   const double csr = 4 * rows + 12 * entries + 8 * rows;  // row_start, neighbour + weight, volume
   report.bytes = csr + ((source.empty() ? 8 : 16) + (guess.empty() ? 0 : 8)) * rows + 40 * rows  // start: p (+source, guess); inv, rhs, x, r, d

@@ -304,14 +304,15 @@ bool Simulation::stage_proteins() {
       continue;
     }
     const size_t n = adj_.cells();
+    const bool iterative = spec.diffusion != 0;  // decay alone is solved per cell: no first iterate
     cvalue_.resize(n);
     crate_.resize(n);
-    cguess_.resize(n);
+    cguess_.resize(iterative ? n : 0);
     each(pool_.get(), n, [&](size_t i) {
       const CellIndex c = adj_.live[i];
       cvalue_[i] = P[c];
       crate_[i] = rate[c];
-      cguess_[i] = protein_last_id_[c] == k.id(c) ? 2 * P[c] - last[c] : P[c];
+      if (iterative) cguess_[i] = protein_last_id_[c] == k.id(c) ? 2 * P[c] - last[c] : P[c];
     });
     const auto t0 = Clock::now();
     const diffusion::StepReport report =

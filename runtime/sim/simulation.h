@@ -153,7 +153,7 @@ class Simulation {
   std::vector<CellIndex> boundary_slots_;
   bool boundary_current_ = false;
   // Each protein's value at the start of the last step's protein stage, per cell slot, and
-  // the id of the cell that held the slot then (kInvalidId: none): the solver's first iterate
+  // the id of the cell that held the slot then (kNoId: none): the solver's first iterate
   // is the linear extrapolation 2 P − P_last for a cell that was there, P otherwise.
   std::vector<std::vector<double>> protein_last_;
   std::vector<CellId> protein_last_id_;

@@ -626,10 +626,11 @@ StepReport Physics<Dim>::step(const Bodies<Dim>& bodies, const Connectivity<Dim>
   element_pass(bodies, connectivity, params, true);
   cell_pass(bodies, connectivity, inc, params, {true, 0, 1, 0});
   StepReport report;
+  const double safety = params.safety > 0 ? params.safety : Dim == 2 ? kSafety2D : kSafety3D;
   double remaining = dt;
   while (remaining > 0 && !report.capped) {
     const double lambda = bound(bodies);
-    const double stable = lambda > 0 ? params.safety / std::sqrt(lambda) : remaining;
+    const double stable = lambda > 0 ? safety / std::sqrt(lambda) : remaining;
     double count = std::ceil(remaining / stable);
     if (report.substeps + count > params.max_substeps) {
       count = std::max(1, params.max_substeps - report.substeps);

@@ -40,12 +40,20 @@ struct Incidence {
   std::span<const std::int32_t> edge_start, edges, simplex_start, simplices;
 };
 
+// The sub-step is h = safety / sqrt(λ̄), λ̄ a guaranteed bound on λ_max(M⁻¹H); velocity Verlet is
+// stable below 2 / sqrt(λ_max), so these are margins for accuracy, measured:
+// - 2D, 0.8: the largest tried at which a damped, perturbed lattice's energy still never rises
+//   over a step (at 1.0 it rose 0.35% in a step at damping 0.1; tests/sim/physics_test.cpp).
+// - 3D, 0.5: at 0.8 the collision response, which runs once per step after the physics, let a
+//   cell of a U's arm pressed hard (force 1.5) into the other arm
+//   (tests/surface/collision3d_test.cpp).
+inline constexpr double kSafety2D = 0.8, kSafety3D = 0.5;
+
 struct Params {
   double kd = 1;       // edge stiffness in kd (|e| − (r_a + r_b))²
   double kv = 1;       // simplex stiffness in kv (vol − vol*)²
   double damping = 1;  // velocity damping rate (1/time), applied implicitly: v /= 1 + h·damping
-  double safety = 0.5;         // h <= safety / sqrt(λ_max(M⁻¹H)), λ_max bounded per element
-                               // (velocity Verlet is stable below 2 / sqrt(λ_max))
+  double safety = 0;           // h <= safety / sqrt(λ̄); 0: kSafety2D or kSafety3D by dimension
   int max_substeps = 1 << 22;  // hard cap; reported when hit
 };
 

@@ -302,8 +302,8 @@ TEST_CASE("The stiffness bound is above the exact stiffest mode and within a sma
       worst_2d = std::max(worst_2d, bound / exact);
       Physics<2> physics;  // the chosen sub-step: below the stability limit, not far below it
       const physics::StepReport report = physics.step(o.bodies(), o.connectivity(), params, 10.0);
-      CHECK(report.substep * std::sqrt(exact) <= params.safety * (1 + 1e-6));
-      CHECK(report.substep * std::sqrt(exact) >= params.safety / std::sqrt(4.5) / 1.01);
+      CHECK(report.substep * std::sqrt(exact) <= physics::kSafety2D * (1 + 1e-6));
+      CHECK(report.substep * std::sqrt(exact) >= physics::kSafety2D / std::sqrt(4.5) / 1.01);
     }
     {
       test::Mesh3 m = test::cube_grid(3, 3, 3, 2.0, 0.25, seed);

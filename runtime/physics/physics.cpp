@@ -230,7 +230,7 @@ double Physics<Dim>::stiffness_bound(const Bodies<Dim>& bodies, const Connectivi
                                      const Params& params, std::vector<double>* rows,
                                      std::vector<double>* blocks) {
   Physics<Dim> physics;  // the bound step() takes at these positions (the passes leave the bodies as they are)
-  physics.prepare(bodies, connectivity);
+  physics.prepare(bodies, connectivity, false);
   physics.element_pass(bodies, connectivity, params, true);
   physics.cell_pass(bodies, connectivity, physics.inc_, params, {true, 0, 1, 0});
   if (rows) *rows = physics.row_;
@@ -542,7 +542,7 @@ void Physics<Dim>::open_pass(const Bodies<Dim>& bodies, double h) {
 // The step's arrays for the bodies and connectivity: forces, preferred measures, incidence,
 // interleaved positions.
 template <int Dim>
-void Physics<Dim>::prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity) {
+void Physics<Dim>::prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, bool same_lists) {
   const std::size_t n = bodies.mass.size();
   for (int k = 0; k < Dim; ++k) force_[k].resize(n);
   // The preferred measures, recomputed only for simplices whose corners' radii changed since the
@@ -567,6 +567,9 @@ void Physics<Dim>::prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& c
   }
   const Incidence inc = incidence(connectivity, n);
   inc_ = inc;
+  // The same lists and the same positions as the last step ended with (same_as_last()): x_,
+  // the other cells and the faces are what this would write.
+  if (same_lists) return;
   // The positions interleaved (one cache line per cell for the element gathers), twice: the cell
   // pass reads one and writes the other. Each edge incidence's other cell.
   x_.resize(n * Dim);
@@ -611,21 +614,73 @@ double Physics<Dim>::bound(const Bodies<Dim>& bodies) const {
   return lambda;
 }
 
+// Whether this step starts where the last one ended (see Connectivity::version): the same
+// lists, stiffnesses, and per cell bit for bit the same position, radius and active force; in 3D
+// also the same masses (the block bound weighs its rows by them). Then the forces and the bound
+// at the start are those the last step's final passes computed, to the bit.
+template <int Dim>
+bool Physics<Dim>::same_as_last(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
+                                const Params& params) const {
+  const std::size_t n = bodies.mass.size();
+  if (connectivity.version == 0 || connectivity.version != last_version_ || params.kd != last_kd_ ||
+      params.kv != last_kv_ || last_radius_.size() != n || x_.size() != n * Dim)
+    return false;
+  const bool active = !bodies.active_force[0].empty();
+  if (active != (last_active_.size() == n * Dim)) return false;
+  std::vector<std::uint8_t> differs(chunk_count(n), 0);
+  for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, n);
+    bool d = false;
+    for (std::size_t i = r.begin; i < r.end; ++i) {
+      d |= bodies.radius[i] != last_radius_[i];
+      if constexpr (Dim == 3) d |= 1 / std::sqrt(bodies.mass[i]) != inv_sqrt_mass_[i];
+      for (int k = 0; k < Dim; ++k) {
+        d |= bodies.position[k][i] != x_[i * Dim + k];
+        if (active) d |= bodies.active_force[k][i] != last_active_[i * Dim + k];
+      }
+    }
+    differs[chunk] = d;
+  });
+  return std::find(differs.begin(), differs.end(), 1) == differs.end();
+}
+
+template <int Dim>
+void Physics<Dim>::remember(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params) {
+  last_version_ = connectivity.version;
+  if (last_version_ == 0) return;
+  last_kd_ = params.kd, last_kv_ = params.kv;
+  const std::size_t n = bodies.mass.size();
+  const bool active = !bodies.active_force[0].empty();
+  last_radius_.resize(n);
+  last_active_.resize(active ? n * Dim : 0);
+  for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, n);
+    for (std::size_t i = r.begin; i < r.end; ++i) {
+      last_radius_[i] = bodies.radius[i];
+      if (active)
+        for (int k = 0; k < Dim; ++k) last_active_[i * Dim + k] = bodies.active_force[k][i];
+    }
+  });
+}
+
 template <int Dim>
 StepReport Physics<Dim>::step(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
                               const Params& params, double dt) {
   constexpr int kReestimateEvery = 32;  // sub-steps between stiffness bounds
   const std::size_t n = bodies.mass.size();
-  prepare(bodies, connectivity);
-  const Incidence inc = inc_;
-  // F(x) at the start, with the stiffness bound of the same geometry; then F is carried from
-  // sub-step to sub-step. A sub-step is two passes: the elements' forces at the drifted
-  // positions, then per cell the gather, the closing half kick and damping, and within a batch
-  // the next sub-step's half kick and drift. A batch's last sub-step also takes the bound for
-  // the next batch.
-  element_pass(bodies, connectivity, params, true);
-  cell_pass(bodies, connectivity, inc, params, {true, 0, 1, 0});
   StepReport report;
+  report.carried = same_as_last(bodies, connectivity, params);
+  prepare(bodies, connectivity, report.carried);
+  const Incidence inc = inc_;
+  // F(x) at the start, with the stiffness bound of the same geometry (or both as the last step
+  // ended, when it ended here); then F is carried from sub-step to sub-step. A sub-step is two
+  // passes: the elements' forces at the drifted positions, then per cell the gather, the closing
+  // half kick and damping, and within a batch the next sub-step's half kick and drift. A batch's
+  // last sub-step also takes the bound, for the next batch or the next step.
+  if (!report.carried) {
+    element_pass(bodies, connectivity, params, true);
+    cell_pass(bodies, connectivity, inc, params, {true, 0, 1, 0});
+  }
   const double safety = params.safety > 0 ? params.safety : Dim == 2 ? kSafety2D : kSafety3D;
   double remaining = dt;
   while (remaining > 0 && !report.capped) {
@@ -642,10 +697,12 @@ StepReport Physics<Dim>::step(const Bodies<Dim>& bodies, const Connectivity<Dim>
     const double left = remaining - batch * h;  // after this batch
     const bool more = !report.capped && left >= 1e-12 * dt;
     open_pass(bodies, h);
+    // The bound at the step's end is needed only if the next step may start from it.
+    const bool rows = more || connectivity.version != 0;
     for (int s = 0; s < batch; ++s) {
       const bool last = s + 1 == batch;
-      element_pass(bodies, connectivity, params, last && more);
-      cell_pass(bodies, connectivity, inc, params, {last && more, h, damp, last ? 0.0 : h});
+      element_pass(bodies, connectivity, params, last && rows);
+      cell_pass(bodies, connectivity, inc, params, {last && rows, h, damp, last ? 0.0 : h});
     }
     report.substeps += batch;
     report.substep = h;
@@ -656,6 +713,7 @@ StepReport Physics<Dim>::step(const Bodies<Dim>& bodies, const Connectivity<Dim>
     for (std::size_t i = r.begin; i < r.end; ++i)
       for (int k = 0; k < Dim; ++k) bodies.position[k][i] = x_[i * Dim + k];
   });
+  remember(bodies, connectivity, params);
   return report;
 }
 

@@ -33,6 +33,11 @@ struct Connectivity {
   // (Dim + 1)·simplex + corner. Forces are computed per edge and per simplex and gathered per
   // cell in the order the serial pass adds them: the same bits for any thread count.
   std::span<const std::int32_t> cell_edge_start, cell_edges, cell_simplex_start, cell_simplices;
+  // Optional: non-zero names these exact lists (the same version must never be given for other
+  // lists). Then a step() whose version, cells, positions, radii, active forces and stiffnesses
+  // are bit for bit those the last step() ended with starts from the forces and bound it ended
+  // with instead of computing them again (the same bits; StepReport::carried).
+  std::uint64_t version = 0;
 };
 
 // Cell i's edges and simplex corners (see Connectivity's incidence fields).
@@ -69,6 +74,7 @@ struct StepReport {
   int substeps = 0;
   double substep = 0;         // the sub-step length h
   bool capped = false;        // max_substeps was hit (h then exceeds the stability bound)
+  bool carried = false;       // started from the last step's final forces (Connectivity::version)
 };
 
 // Preferred measure of a simplex whose edges have their rest lengths: Heron's formula in 2D,
@@ -117,7 +123,9 @@ class Physics {
   void cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Incidence& incidence,
                  const Params& params, const CellUpdate& update);
   void open_pass(const Bodies<Dim>& bodies, double h);
-  void prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity);
+  bool same_as_last(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params) const;
+  void remember(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params);
+  void prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, bool same_lists);
   double block_bound(const Bodies<Dim>& bodies, const Incidence& incidence, const Params& params, std::size_t i) const;
   double bound(const Bodies<Dim>& bodies) const;
 
@@ -130,6 +138,12 @@ class Physics {
   std::vector<double> corner_block_;   // 3D: per simplex corner its part of B_i (element_pass())
   std::vector<double> inv_sqrt_mass_;  // 1 / sqrt(m_i)
   Incidence inc_;              // the step's incidence (see prepare())
+  // What the last step() ended with, for Connectivity::version: the lists' version (0: none),
+  // the stiffnesses, and per cell the radius and active force (x_ holds the positions, force_
+  // the forces and row_ / block_ the bound there).
+  std::uint64_t last_version_ = 0;
+  double last_kd_ = 0, last_kv_ = 0;
+  std::vector<double> last_radius_, last_active_;
   // Per edge and per simplex the factor of its force (see element_pass()); per simplex its
   // Hessian eigenvalue bound; per edge incidence (Incidence::edges) the other cell.
   std::vector<double> edge_scale_, simplex_scale_, simplex_row_;

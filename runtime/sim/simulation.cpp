@@ -454,14 +454,18 @@ bool Simulation::stage_physics() {
   before_physics_.resize(coordinates);
   if (coordinates) std::copy(k.position_data(0), k.position_data(0) + coordinates, before_physics_.begin());
   physics::Bodies<2> bodies{{cx_, cy_}, {cvx_, cvy_}, cmass_, cradius_, {cfx_, cfy_}};
+  // The adjacency's version names its lists: a step that starts where the last ended (nothing
+  // moved, flipped or grew in between) starts from the forces the last one ended with.
   physics::Connectivity<2> conn{adj_.edges,      adj_.triangles,     adj_.row_start,
-                                adj_.cell_edges, adj_.triangle_start, adj_.cell_triangles};
+                                adj_.cell_edges, adj_.triangle_start, adj_.cell_triangles,
+                                adjacency_version_};
   physics::Params params;
   params.kd = genome_.spring;
   params.kv = genome_.volume;
   params.damping = genome_.damping;
   physics::StepReport rep = physics2_.step(bodies, conn, params, genome_.dt);
   physics_substeps_ += rep.substeps;
+  physics_carried_ += rep.carried;
   if (rep.capped) return fail("physics", "the integrator needed more than its maximum number of sub-steps");
   // Collisions: boundary cells that entered a non-adjacent part of the
   // organism are pushed back out (momentum-conserving, spatial hashing).

@@ -101,6 +101,8 @@ class Simulation {
   diffusion::Diffuser& diffuser() { return diffuser_; }
   // Physics sub-steps summed over the steps (the stiffness bound decides how many).
   int64_t physics_substeps() const { return physics_substeps_; }
+  // 2D physics stages that started from the forces the last one ended with (nothing changed).
+  int64_t physics_carried() const { return physics_carried_; }
   // Actions done and refused, summed over the steps. A division or death is refused when the
   // topology operation could not keep every invariant of the complex (the cell stays as it
   // was; if its genes still ask, it tries again next step).
@@ -177,6 +179,7 @@ class Simulation {
   ActionCounts action_counts_;
   DiffusionStats diffusion_stats_;
   int64_t physics_substeps_ = 0;
+  int64_t physics_carried_ = 0;
 
   // Kernel inputs (snapshots) and outputs, sized to the cell slots.
   std::vector<double> x_, y_, z_, volume_, radius_;

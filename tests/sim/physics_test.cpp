@@ -388,3 +388,73 @@ TEST_CASE("Random perturbed meshes integrate without blow-up", "[sim][physics]")
     }
   }
 }
+
+TEST_CASE("A step that starts where the last ended takes its forces, to the bit", "[sim][physics]") {
+  // Two copies of a perturbed lattice with active forces step side by side, one with a
+  // Connectivity::version (the physics may start from the forces the last step ended with), one
+  // without. Between steps the same change is made to both: a radius, a position, an active
+  // force, the stiffness, or nothing. Positions and velocities must stay equal bit for bit, and
+  // the forces are carried exactly in the steps after an unchanged one: any change missed by the
+  // check would start a step from stale forces and the copies would part.
+  Organism2 a(test::lattice(9, 8, 2.0), 1.0);
+  a.perturb(0.4, 31);
+  a.fx.assign(a.mesh.size(), 0);
+  a.fy.assign(a.mesh.size(), 0);
+  for (int i = 0; i < a.mesh.size(); i += 5) a.fx[i] = 0.3, a.fy[i] = -0.2;
+  Organism2 b = a;
+  Params params{.kd = 2, .kv = 0.5, .damping = 0.5};
+  Physics<2> with, without;
+  enum Change { kNone, kRadius, kPosition, kActive, kStiffness };
+  const Change plan[] = {kNone, kNone, kRadius, kNone, kPosition, kNone, kActive, kNone, kStiffness, kNone, kNone};
+  int carried = 0;
+  for (std::size_t step = 0; step < std::size(plan); ++step) {
+    physics::Connectivity<2> versioned = a.connectivity();
+    versioned.version = 7;
+    const physics::StepReport ra = with.step(a.bodies(), versioned, params, 0.1);
+    const physics::StepReport rb = without.step(b.bodies(), b.connectivity(), params, 0.1);
+    INFO("step " << step);
+    CHECK_FALSE(rb.carried);
+    // Carried exactly when the last step ended and nothing was changed since.
+    CHECK(ra.carried == (step > 0 && plan[step - 1] == kNone));
+    carried += ra.carried;
+    CHECK(ra.substeps == rb.substeps);
+    CHECK(a.mesh.x == b.mesh.x);
+    CHECK(a.mesh.y == b.mesh.y);
+    CHECK(a.vx == b.vx);
+    CHECK(a.vy == b.vy);
+    for (Organism2* o : {&a, &b}) {
+      switch (plan[step]) {
+        case kRadius: o->radius[12] *= 1.05; break;
+        case kPosition: o->mesh.x[30] += 1e-3; break;
+        case kActive: o->fy[7] += 0.1; break;
+        case kNone: case kStiffness: break;
+      }
+    }
+    if (plan[step] == kStiffness) params.kd *= 1.1;
+  }
+  CHECK(carried == 6);
+  // The same in 3D, where the bound also weighs by the masses: a changed mass is a change.
+  test::Mesh3 m = test::cube_grid(3, 3, 3, 2.0, 0.25, 5);
+  const std::size_t n = m.x.size();
+  const auto edges = edges_of_tets(m.tetrahedra);
+  struct State {
+    std::vector<double> x, y, z, vx, vy, vz, mass, radius;
+  };
+  State s3{m.x, m.y, m.z, std::vector<double>(n, 0), std::vector<double>(n, 0), std::vector<double>(n, 0),
+           std::vector<double>(n, 1), std::vector<double>(n, 0.95)};
+  State t3 = s3;
+  Physics<3> with3, without3;
+  for (int step = 0; step < 6; ++step) {
+    physics::Connectivity<3> versioned{edges, m.tetrahedra};
+    versioned.version = 3;
+    const physics::StepReport ra = with3.step({{s3.x, s3.y, s3.z}, {s3.vx, s3.vy, s3.vz}, s3.mass, s3.radius, {}},
+                                              versioned, params, 0.1);
+    without3.step({{t3.x, t3.y, t3.z}, {t3.vx, t3.vy, t3.vz}, t3.mass, t3.radius, {}},
+                  physics::Connectivity<3>{edges, m.tetrahedra}, params, 0.1);
+    INFO("3D step " << step);
+    CHECK(ra.carried == (step > 0 && step != 3));
+    CHECK(s3.x == t3.x);
+    CHECK(s3.vz == t3.vz);
+    if (step == 2) s3.mass[4] *= 0.5, t3.mass[4] *= 0.5;
+  }
+}

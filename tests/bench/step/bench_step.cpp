@@ -74,11 +74,12 @@ int main(int argc, char** argv) {
   double bw = triad_gbps();
   std::printf("memory bandwidth (STREAM triad): %.1f GB/s\n", bw);
   std::printf("threads: %d; cpu ns: the process's CPU time per cell-step (with one thread, robust against other load); diff: the diffusion solver's memory traffic (bytes counted per pass, see diffusion.h) "
-              "per second, and as a fraction of the triad bandwidth; it/solve: CG iterations per protein solve\n",
+              "per second, and as a fraction of the triad bandwidth; it/solve: CG iterations per protein solve; carry: the "
+              "fraction of steps whose physics started from the forces the last one ended with (nothing changed between)\n",
               threads);
-  std::printf("%-28s %9s %7s %12s %9s %9s %9s %8s %8s %8s %8s %8s %8s %8s %7s %7s %7s\n", "genome", "cells", "steps",
+  std::printf("%-28s %9s %7s %12s %9s %9s %9s %8s %8s %8s %8s %8s %8s %8s %7s %7s %7s %6s\n", "genome", "cells", "steps",
               "cell-steps/s", "ns/cell", "cpu ns", "B/cell", "kernel%", "protein%", "growth%", "action%", "physic%", "mesh%",
-              "diffGB/s", "of bw", "it/solve", "substep");
+              "diffGB/s", "of bw", "it/solve", "substep", "carry");
   std::string json = "{\"bench\":\"step\",\"threads\":" + std::to_string(threads) +
                      ",\"bandwidth_gbps\":" + std::to_string(bw) + ",\"results\":[";
   std::vector<std::pair<int64_t, double>> seg_cost;
@@ -112,7 +113,7 @@ int main(int argc, char** argv) {
       double bytes_per_cell = (rss_bytes() - rss0) / static_cast<double>(cells0);
       StageTimes before = sim.times();
       Simulation::DiffusionStats diff0 = sim.diffusion_stats();
-      const int64_t substeps0 = sim.physics_substeps();
+      const int64_t substeps0 = sim.physics_substeps(), carried0 = sim.physics_carried();
       int64_t steps = 0, cell_steps = 0;
       auto t0 = Clock::now();
       const double cpu0 = cpu_seconds();
@@ -145,11 +146,12 @@ int main(int argc, char** argv) {
       double it_per_solve = solves ? static_cast<double>(diff1.iterations - diff0.iterations) / static_cast<double>(solves) : 0;
       if (c.path.find("segmentation") != std::string::npos) seg_cost.push_back({cells0, ns_per_cell});
       const double substeps = static_cast<double>(sim.physics_substeps() - substeps0) / static_cast<double>(steps);
-      std::printf("%-28s %9lld %7lld %12.4g %9.1f %9.1f %9.0f %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %8.2f %6.0f%% %7.1f %7.1f\n",
+      const double carried = static_cast<double>(sim.physics_carried() - carried0) / static_cast<double>(steps);
+      std::printf("%-28s %9lld %7lld %12.4g %9.1f %9.1f %9.0f %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %8.2f %6.0f%% %7.1f %7.1f %5.0f%%\n",
                   c.name, static_cast<long long>(cells0), static_cast<long long>(steps), rate, ns_per_cell,
                   cpu_ns, bytes_per_cell, 100 * stage[0] / sum, 100 * stage[1] / sum, 100 * stage[2] / sum,
                   100 * stage[3] / sum, 100 * stage[4] / sum, 100 * stage[5] / sum, diff_gbps, 100 * diff_gbps / bw,
-                  it_per_solve, substeps);
+                  it_per_solve, substeps, 100 * carried);
       std::fflush(stdout);
       char buf[900];
       std::snprintf(buf, sizeof buf,
@@ -157,11 +159,11 @@ int main(int argc, char** argv) {
                     "\"ns_per_cell_step\":%.4g,\"cpu_ns_per_cell_step\":%.4g,\"bytes_per_cell\":%.0f,\"stage_seconds\":{\"kernel\":%.4g,\"proteins\":%.4g,"
                     "\"growth\":%.4g,\"actions\":%.4g,\"physics\":%.4g,\"mesh\":%.4g},\"diffusion\":{\"solve_seconds\":%.4g,"
                     "\"update_seconds\":%.4g,\"bytes\":%.6g,\"gbps\":%.4g,\"fraction_of_bandwidth\":%.4g,"
-                    "\"iterations_per_solve\":%.3g},\"physics_substeps_per_step\":%.3g}",
+                    "\"iterations_per_solve\":%.3g},\"physics_substeps_per_step\":%.3g,\"physics_carried\":%.3g}",
                     first ? "" : ",", c.name, static_cast<long long>(cells0), view.organism().complex.cell_count(),
                     static_cast<long long>(steps), rate, ns_per_cell, cpu_ns, bytes_per_cell, stage[0], stage[1], stage[2],
                     stage[3], stage[4], stage[5], diff_s, diff1.update_seconds - diff0.update_seconds, diff_bytes,
-                    diff_gbps, diff_gbps / bw, it_per_solve, substeps);
+                    diff_gbps, diff_gbps / bw, it_per_solve, substeps, carried);
       json += buf;
       first = false;
     }

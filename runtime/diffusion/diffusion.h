@@ -135,14 +135,31 @@ class Diffuser {
   StepReport step(const Operator& op, std::span<double> p, std::span<const double> source,
                   const Protein& protein, double dt, std::span<const double> guess = {});
 
+  // One protein's step in a joint solve (see step() for the fields).
+  struct System {
+    std::span<double> p;
+    std::span<const double> source;
+    Protein protein;
+    std::span<const double> guess;
+  };
+  // Several proteins' steps on one operator, solved together: each pass over the rows reads
+  // the operator once for every system still iterating. Each system's result, iteration count
+  // and report are bit for bit what step() gives it alone (its own operations in its own
+  // order); `bytes` counts the shared reads once, split between the systems sharing them.
+  void step(const Operator& op, std::span<const System> systems, double dt, std::span<StepReport> reports);
+
   double tolerance = 1e-12;     // CG relative residual target |b − A p| / |b|
   int max_iterations = 0;       // 0: 4 * cells + 100
   ChunkRunner* runner = nullptr;  // threads for the row chunks (nullptr: the caller's)
 
  private:
+  // One system's vectors (kept between calls: no allocation once warm).
+  struct Work {
+    std::vector<double> inverse_diagonal, rhs, x, r, d, q;
+  };
   Operator op_;
-  std::vector<double> inverse_diagonal_, rhs_, x_, r_, d_, q_;
-  std::vector<std::array<double, 3>> partial_;  // per row chunk
+  std::vector<Work> work_;
+  std::vector<std::array<double, 3>> partial_;  // per system and row chunk
 };
 
 }  // namespace sds::diffusion

@@ -286,7 +286,11 @@ bool Simulation::stage_proteins() {
   }
   protein_last_.resize(genome_.proteins.size());
   protein_last_id_.resize(k.cell_slots(), kNoId);
-  for (size_t p = 0; p < genome_.proteins.size(); ++p) {
+  const size_t proteins = genome_.proteins.size(), n = adj_.cells();
+  for (auto* v : {&cvalue_, &crate_, &cguess_}) v->resize(proteins);
+  systems_.clear();
+  system_protein_.clear();
+  for (size_t p = 0; p < proteins; ++p) {
     const GenomeSpec::Protein& spec = genome_.proteins[p];
     std::vector<double>& P = org_.protein[p];
     std::vector<double>& last = protein_last_[p];
@@ -303,33 +307,45 @@ bool Simulation::stage_proteins() {
       });
       continue;
     }
-    const size_t n = adj_.cells();
     const bool iterative = spec.diffusion != 0;  // decay alone is solved per cell: no first iterate
-    cvalue_.resize(n);
-    crate_.resize(n);
-    cguess_.resize(iterative ? n : 0);
+    std::vector<double>&value = cvalue_[p], &crate = crate_[p], &guess = cguess_[p];
+    value.resize(n);
+    crate.resize(n);
+    guess.resize(iterative ? n : 0);
     each(pool_.get(), n, [&](size_t i) {
       const CellIndex c = adj_.live[i];
-      cvalue_[i] = P[c];
-      crate_[i] = rate[c];
-      if (iterative) cguess_[i] = protein_last_id_[c] == k.id(c) ? 2 * P[c] - last[c] : P[c];
+      value[i] = P[c];
+      crate[i] = rate[c];
+      if (iterative) guess[i] = protein_last_id_[c] == k.id(c) ? 2 * P[c] - last[c] : P[c];
     });
-    const auto t0 = Clock::now();
-    const diffusion::StepReport report =
-        diffuser_.step(operator_, cvalue_, crate_, {spec.diffusion, spec.decay}, dt, cguess_);
-    diffusion_stats_.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    systems_.push_back({value, crate, {spec.diffusion, spec.decay}, guess});
+    system_protein_.push_back(p);
+  }
+  // Every protein that moves or decays in one joint solve: the operator is read once per pass
+  // for all of them (each protein's result is what a solve of its own gives, to the bit).
+  system_reports_.resize(systems_.size());
+  const auto t0 = Clock::now();
+  diffuser_.step(operator_, systems_, dt, system_reports_);
+  diffusion_stats_.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+  for (size_t s = 0; s < systems_.size(); ++s) {
+    const size_t p = system_protein_[s];
+    const diffusion::StepReport& report = system_reports_[s];
     diffusion_stats_.bytes += report.bytes;
     diffusion_stats_.iterations += report.iterations;
     ++diffusion_stats_.solves;
     diffusion_stats_.worst_residual = std::max(diffusion_stats_.worst_residual, report.residual);
     if (!(report.residual <= DiffusionStats::kUnconverged)) ++diffusion_stats_.unconverged;
-    const size_t bad_value = first_where(pool_.get(), n, [&](size_t i) { return !std::isfinite(cvalue_[i]); });
+    const std::vector<double>& value = cvalue_[p];
+    const size_t bad_value = first_where(pool_.get(), n, [&](size_t i) { return !std::isfinite(value[i]); });
     if (bad_value < n)
-      return fail("proteins", "protein '" + spec.name + "' became non-finite in diffusion", adj_.live[bad_value]);
+      return fail("proteins", "protein '" + genome_.proteins[p].name + "' became non-finite in diffusion",
+                  adj_.live[bad_value]);
+    std::vector<double>& P = org_.protein[p];
+    std::vector<double>& last = protein_last_[p];
     each(pool_.get(), n, [&](size_t i) {
       const CellIndex c = adj_.live[i];
       last[c] = P[c];
-      P[c] = cvalue_[i];  // the solver leaves it in [0, 1]
+      P[c] = value[i];  // the solver leaves it in [0, 1]
     });
   }
   each(pool_.get(), k.cell_slots(), [&](size_t c) {

@@ -163,7 +163,12 @@ class Simulation {
   static constexpr CellId kNoId = ~CellId(0);
   std::vector<double> before_physics_;  // positions (dim per slot) before the physics stage
   // Compact (live-cell) scratch arrays for the diffusion and physics libraries.
-  std::vector<double> cx_, cy_, cvx_, cvy_, cmass_, cradius_, cfx_, cfy_, cvalue_, crate_, cguess_;
+  std::vector<double> cx_, cy_, cvx_, cvy_, cmass_, cradius_, cfx_, cfy_;
+  // Per protein its compact values, rates and first iterate for the joint protein solve.
+  std::vector<std::vector<double>> cvalue_, crate_, cguess_;
+  std::vector<diffusion::Diffuser::System> systems_;
+  std::vector<diffusion::StepReport> system_reports_;
+  std::vector<std::size_t> system_protein_;  // the protein of each of systems_
   std::vector<std::pair<CellId, CellIndex>> acting_;  // cells that die or divide, by id
   collision::Detector collider_;
   diffusion::Diffuser diffuser_;

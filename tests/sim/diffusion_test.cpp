@@ -240,3 +240,45 @@ TEST_CASE("Solver effort on a 200 x 200 grid (printed, not timed)", "[sim][diffu
     CHECK(error < 1e-12);
   }
 }
+
+TEST_CASE("A joint solve of several proteins gives each one's own solve, to the bit", "[sim][diffusion]") {
+  // Proteins of different D and C on one operator, with sources, first iterates and one that
+  // decays without diffusing, solved together (including more than one group of jobs) and
+  // one at a time: the values, iteration counts, residuals and clamps must be identical.
+  const test::Mesh2 m = test::grid(30, 20, 0.5, 0.35, 7);
+  const Operator op = operator_of(m);
+  const int n = op.cells;
+  const Protein kinds[] = {{1.0, 0.05}, {0.05, 0.2}, {0.0, 0.2}, {30.0, 0.0}, {1e-3, 1.0}};
+  constexpr int kSystems = 11;  // more than a joint pass's group of 4
+  std::vector<std::vector<double>> alone(kSystems), joint(kSystems), source(kSystems), guess(kSystems);
+  for (int s = 0; s < kSystems; ++s) {
+    alone[s] = joint[s] = random_field(n, 100 + s);
+    source[s] = random_field(n, 200 + s);
+    for (double& v : source[s]) v -= 0.5;  // production and consumption
+    if (s % 3 != 1) {
+      guess[s] = random_field(n, 300 + s);
+      for (int i = 0; i < n; ++i) guess[s][i] = 0.9 * alone[s][i] + 0.1 * guess[s][i];
+    }
+  }
+  Diffuser one, all;
+  std::vector<Diffuser::System> systems;
+  for (int s = 0; s < kSystems; ++s) systems.push_back({joint[s], source[s], kinds[s % 5], guess[s]});
+  std::vector<diffusion::StepReport> reports(kSystems);
+  for (int step = 0; step < 3; ++step) {
+    all.step(op, systems, 0.3, reports);
+    for (int s = 0; s < kSystems; ++s) {
+      const diffusion::StepReport r = one.step(op, alone[s], source[s], kinds[s % 5], 0.3, guess[s]);
+      INFO("step " << step << ", system " << s);
+      CHECK(joint[s] == alone[s]);
+      CHECK(reports[s].iterations == r.iterations);
+      CHECK(reports[s].residual == r.residual);
+      CHECK(reports[s].clamped_cells == r.clamped_cells);
+      CHECK(reports[s].mass_fix == r.mass_fix);
+      if (kinds[s % 5].diffusion > 0) {
+        CHECK(r.iterations > 0);
+        // The shared operator reads are counted once: the joint solve moves fewer bytes.
+        CHECK(reports[s].bytes < r.bytes);
+      }
+    }
+  }
+}

@@ -6,24 +6,26 @@ starts in which step: each seed is another trajectory of the same shoot, so no c
 on one chaotic run).
 
 Which cells became primordia, and when, is read from the latching state `shoot.onset`
-(the time a cell became a primordium, -1 for the meristem). A primordium is the cells
-that started within WINDOW time units of its first cell and lie within REACH mean edge
-lengths of one of its cells (through the run's own simplices' edge lengths); primordia are
-ordered by their first cell's onset, and each one's azimuth about the shoot axis (z) is
-that of its first cells (those with the earliest onset). Divergence = the angle between
-successive azimuths folded into [0, 180]. The first SKIP divergences (the founder and the
-start of the spiral near the pole) are left out of the mean.
+(the time a cell became a primordium, -1 for the meristem). A primordium is a connected
+patch of such cells (through the run's own simplices' edges) whose onsets differ by at most
+WINDOW time units from a neighbour's in the patch: a starting cell and the neighbours it
+recruits, and two cells of one spot that started in the same step, are one primordium. Its
+start is its earliest onset, its first cells those that started then; its azimuth about the
+shoot axis (z) is that of the centroid of all its cells. Primordia are ordered by start;
+divergence = the angle between successive azimuths folded into [0, 180]. The first SKIP
+divergences (from the founder and the next primordium, near the pole) are left out of the
+mean.
 
-Checked always (the mechanism), on each seed: the founder is one primordium at time 0 on the
-+x side; every primordium's first cells started in the generative ring (their z within the
-ring's band at their onset, the ring's height read from the frames' field shoot.ring);
-primordia keep starting as the ring rises (at least MIN_PRIMORDIA, in at least MIN_EVENTS
-separate initiation events, the last after 70% of the run); they start one after another:
-successive starts closer than WINDOW are at most MAX_CLOSE of them, each within LATENCY
-(the module's Block stops every start for a time unit, but reaches the rest of the shoot a
-step late). With --outcome also (the issue's promise, not yet met): no two starts closer
-than WINDOW, the mean divergence is within 5 degrees of 137.5, and it is a spiral rather
-than a mean of scattered angles (at least two thirds of the divergences within 15 degrees).
+Checked always, on each seed: the founder is one primordium at time 0 on the +x side; every
+primordium's first cells started in the generative ring (their z within the ring's band at
+their onset, the ring's height read from the frames' field shoot.ring); primordia keep
+starting as the ring rises (at least MIN_PRIMORDIA, in at least MIN_EVENTS separate
+initiation events, the last after 70% of the run); they start one after another: successive
+starts closer than WINDOW are at most MAX_CLOSE of them, each within LATENCY (the module's
+Block stops every start for `refractory`, but reaches the rest of the shoot a step late);
+the mean divergence is within 5 degrees of 137.5 (the issue's number). With --outcome also
+(not yet met): no two starts closer than WINDOW, and a spiral rather than a mean of
+alternating angles (at least two thirds of the divergences within 15 degrees of 137.5).
 Usage: test_phyllotaxis.py SDSC OUT_DIR [--outcome]"""
 import math, os, sys
 
@@ -32,50 +34,43 @@ sys.path.insert(0, HERE)
 import sdsrun  # noqa: E402
 
 GOLDEN = 180.0 * (3.0 - math.sqrt(5.0))  # 137.508 degrees
-WINDOW = 1.0        # time units: cells starting this close together can be one primordium
-REACH = 2.5         # mean edge lengths: ... and must be this close to one of its cells
+WINDOW = 1.0        # time units: neighbours starting this close together are one primordium
 SKIP = 2
 SEEDS = (1, 2, 3)   # the seed draws which ready cell starts when (std.phyllotaxis `chance`)
 LATENCY = 0.25      # time units: two steps (dt = 0.1) and rounding
 MAX_CLOSE = 0.25    # of the successive starts at most this fraction closer than WINDOW
-MIN_PRIMORDIA = 7  # measured 9-15 over seeds and meshes
-MIN_EVENTS = 6     # ... starting at separate times (the whole ring starting at once is one event)
-BAND = 2 * 1.2     # examples/phyllotaxis.genome: initiation within 2 widths below the ring
-
-
-def mean_edge(f):
-    total, count = 0.0, 0
-    for i, nbrs in enumerate(f.neighbours()):
-        for j in nbrs:
-            if j > i:
-                total += math.dist((f.x[i], f.y[i], f.z[i]), (f.x[j], f.y[j], f.z[j]))
-                count += 1
-    return total / count
+MIN_PRIMORDIA = 12  # measured 16-19 over seeds 1-5
+MIN_EVENTS = 10     # ... starting at separate times (the whole ring starting at once is one event)
+BAND = 2 * 1.2      # examples/phyllotaxis.genome: initiation within 2 widths below the ring
 
 
 def primordia(f, onset_name):
-    """Primordia as dicts: start (time), cells, azimuth (degrees) and z of the first cells."""
-    onset = f[onset_name]
-    reach = REACH * mean_edge(f)
-    pos = lambda i: (f.x[i], f.y[i], f.z[i])  # noqa: E731
+    """Primordia as dicts: start (time), cells, azimuth (degrees, of all its cells' centroid)
+    and z (of its first cells)."""
+    onset, adj = f[onset_name], f.neighbours()
+    parent = {i: i for i in range(f.n) if onset[i] >= 0}
+
+    def root(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for i in parent:
+        for j in adj[i]:
+            if j in parent and abs(onset[i] - onset[j]) <= WINDOW + 1e-9:
+                parent[root(i)] = root(j)
+    patches = {}
+    for i in parent:
+        patches.setdefault(root(i), []).append(i)
     groups = []
-    for t, i in sorted((onset[i], i) for i in range(f.n) if onset[i] >= 0):
-        home = None
-        for g in reversed(groups):
-            if t - g["start"] > WINDOW + 1e-9:
-                continue
-            if any(math.dist(pos(i), pos(j)) <= reach for j in g["cells"]):
-                home = g
-                break
-        if home is None:
-            home = {"start": t, "cells": []}
-            groups.append(home)
-        home["cells"].append(i)
-    for g in groups:
-        first = [i for i in g["cells"] if onset[i] <= g["start"] + 1e-9]
-        g["azimuth"] = math.degrees(math.atan2(sum(f.y[i] for i in first), sum(f.x[i] for i in first)))
-        g["z"] = sum(f.z[i] for i in first) / len(first)
-    return groups
+    for cells in patches.values():
+        start = min(onset[i] for i in cells)
+        first = [i for i in cells if onset[i] <= start + 1e-9]
+        groups.append({"start": start, "cells": cells,
+                       "azimuth": math.degrees(math.atan2(sum(f.y[i] for i in cells), sum(f.x[i] for i in cells))),
+                       "z": sum(f.z[i] for i in first) / len(first)})
+    return sorted(groups, key=lambda g: (g["start"], g["azimuth"]))
 
 
 def divergence(a, b):
@@ -114,12 +109,12 @@ def check_run(f, f0, tag, outcome):
                  "%s: primordia start one after another: %d of %d successive starts closer than %.0f time unit, "
                  "each within Block's one-step latency (%s; at most %.0f%%)"
                  % (tag, len(close), len(gaps), WINDOW, [round(g, 2) for g in close], 100 * MAX_CLOSE))
+    sdsrun.check(abs(mean - GOLDEN) < 5, "%s: mean divergence %.1f degrees over %d divergences (golden angle %.1f)"
+                 % (tag, mean, len(ds), GOLDEN))
     if outcome:
         sdsrun.check(not close, "%s: primordia start one at a time (%d pairs closer than %.0f)" % (tag, len(close), WINDOW))
-        sdsrun.check(abs(mean - GOLDEN) < 5, "%s: mean divergence %.1f degrees over %d divergences (golden angle %.1f)"
-                     % (tag, mean, len(ds), GOLDEN))
         near = sum(1 for d in ds if abs(d - GOLDEN) < 15)
-        sdsrun.check(3 * near >= 2 * len(ds), "%s: a golden-angle spiral, not a mean of scattered angles: %d of %d "
+        sdsrun.check(3 * near >= 2 * len(ds), "%s: a golden-angle spiral, not a mean of alternating angles: %d of %d "
                      "divergences within 15 degrees of it (at least two thirds)" % (tag, near, len(ds)))
     return ds
 

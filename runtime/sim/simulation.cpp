@@ -109,23 +109,28 @@ void Simulation::rebuild_adjacency() {
   ++adjacency_version_;
 }
 
-void Simulation::accumulate_cell_volumes(std::vector<double>& v) const {
-  // Each cell's share of its simplices, gathered per cell (in its incidence order) so that
-  // the cells can be split over threads.
+void Simulation::accumulate_cell_volumes(std::vector<double>& v, std::vector<double>& shares) const {
+  // Each simplex's share once per simplex, then each cell's shares gathered per cell (in its
+  // incidence order), both split over threads.
   const Complex& k = org_.complex;
   v.resize(k.cell_slots());
+  shares.resize(k.simplex_slots());
   const double share = 1.0 / k.simplex_size();
+  each(pool_.get(), k.simplex_slots(), [&](size_t s) {
+    if (k.simplex_alive(static_cast<SimplexIndex>(s)))
+      shares[s] = std::fabs(k.signed_volume(static_cast<SimplexIndex>(s))) * share;
+  });
   each(pool_.get(), k.cell_slots(), [&](size_t c) {
     double sum = 0;
     if (k.alive(static_cast<CellIndex>(c)))
-      for (SimplexIndex s : k.incident(static_cast<CellIndex>(c))) sum += std::fabs(k.signed_volume(s)) * share;
+      for (SimplexIndex s : k.incident(static_cast<CellIndex>(c))) sum += shares[s];
     v[c] = sum;
   });
 }
 
 std::vector<double> Simulation::cell_volumes() const {
-  std::vector<double> v;
-  accumulate_cell_volumes(v);
+  std::vector<double> v, shares;
+  accumulate_cell_volumes(v, shares);
   return v;
 }
 
@@ -154,7 +159,7 @@ bool Simulation::stage_kernel() {
     z_[c] = dim == 3 ? p[2] : 0.0;
     radius_[c] = k.radius(c);
   });
-  accumulate_cell_volumes(volume_);
+  accumulate_cell_volumes(volume_, simplex_share_);
   if (dim == 3 || kernel_adjacency_ != adjacency_version_ || nbr_begin_.size() != n + 1) {
     kernel_adjacency_ = adjacency_version_;
     boundary_.resize(n);
@@ -453,11 +458,13 @@ bool Simulation::stage_physics() {
   if (topology_changed_) rebuild_adjacency();
   const size_t n = adj_.cells();
   for (auto* v : {&cx_, &cy_, &cvx_, &cvy_, &cmass_, &cradius_, &cfx_, &cfy_}) v->resize(n);
+  // The live cells' positions before the physics, by slot, for the mesh stage's restore.
+  before_physics_.resize(k.cell_slots() * 2);
   each(pool_.get(), n, [&](size_t i) {
     CellIndex c = adj_.live[i];
     const double* p = k.position_data(c);
-    cx_[i] = p[0];
-    cy_[i] = p[1];
+    cx_[i] = before_physics_[2 * c] = p[0];
+    cy_[i] = before_physics_[2 * c + 1] = p[1];
     cvx_[i] = org_.velocity[2 * c];
     cvy_[i] = org_.velocity[2 * c + 1];
     cmass_[i] = std::max(org_.mass[c], 1e-9);
@@ -466,9 +473,6 @@ bool Simulation::stage_physics() {
     cfx_[i] = c < move_[0].size() && std::isfinite(move_[0][c]) ? move_[0][c] : 0.0;
     cfy_[i] = c < move_[1].size() && std::isfinite(move_[1][c]) ? move_[1][c] : 0.0;
   });
-  const size_t coordinates = k.cell_slots() * 2;
-  before_physics_.resize(coordinates);
-  if (coordinates) std::copy(k.position_data(0), k.position_data(0) + coordinates, before_physics_.begin());
   physics::Bodies<2> bodies{{cx_, cy_}, {cvx_, cvy_}, cmass_, cradius_, {cfx_, cfy_}};
   // The adjacency's version names its lists: a step that starts where the last ended (nothing
   // moved, flipped or grew in between) starts from the forces the last one ended with.
@@ -577,7 +581,8 @@ bool Simulation::stage_mesh() {
   // with hysteresis on the edges of moving cells. Every flip makes positive triangles only.
   const size_t move_slots = std::min(move_[0].size(), move_[1].size());
   const topo2d::MaintenanceReport maintenance = topo2d::maintain(
-      k, move_[0].data(), move_[1].data(), move_slots, {}, pool_.get(), boundary_current_ ? &boundary_slots_ : nullptr);
+      k, move_[0].data(), move_[1].data(), move_slots, {}, pool_.get(), boundary_current_ ? &boundary_slots_ : nullptr,
+      /*count_folds=*/false);
   if (maintenance.inverted_flips + maintenance.move_flips + maintenance.flat_flips + maintenance.valence_flips +
           maintenance.delaunay_flips > 0)
     topology_changed_ = true;

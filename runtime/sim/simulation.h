@@ -138,7 +138,8 @@ class Simulation {
   // Rebuilds adj_ (the compact cells, triangles, edges, neighbour CSR) from the complex.
   void rebuild_adjacency();
   // Barycentric dual measure of every cell slot into out (no allocation once warm).
-  void accumulate_cell_volumes(std::vector<double>& out) const;
+  // Per cell slot its share of its simplices' measures (`shares`: per simplex slot, scratch).
+  void accumulate_cell_volumes(std::vector<double>& out, std::vector<double>& shares) const;
 
   std::unique_ptr<ThreadPool> pool_;
   Adjacency adj_;
@@ -161,7 +162,7 @@ class Simulation {
   std::vector<CellId> protein_last_id_;
   std::vector<std::uint8_t> collision_tested_;  // 3D: per compact cell, tested for collisions
   static constexpr CellId kNoId = ~CellId(0);
-  std::vector<double> before_physics_;  // positions (dim per slot) before the physics stage
+  std::vector<double> before_physics_;  // positions (dim per slot; 2D: live slots) before the physics stage
   // Compact (live-cell) scratch arrays for the diffusion and physics libraries.
   std::vector<double> cx_, cy_, cvx_, cvy_, cmass_, cradius_, cfx_, cfy_;
   // Per protein its compact values, rates and first iterate for the joint protein solve.
@@ -188,6 +189,7 @@ class Simulation {
 
   // Kernel inputs (snapshots) and outputs, sized to the cell slots.
   std::vector<double> x_, y_, z_, volume_, radius_;
+  std::vector<double> simplex_share_;  // per simplex slot, accumulate_cell_volumes()' scratch
   std::vector<uint8_t> boundary_;
   std::vector<uint64_t> ids_;
   std::vector<int32_t> nbr_begin_, nbr_index_;

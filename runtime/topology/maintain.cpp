@@ -294,7 +294,8 @@ struct FoldScratch {
   std::vector<std::size_t> candidates;
   std::vector<Eigen::Vector2d> poly, poly_next;  // unfold: the kernel polygon being clipped
   struct Chunk {  // maintain()'s triangle pass, per chunk of triangle slots
-    std::vector<Edge> work;
+    std::vector<Edge> work;  // its first `queued` (the vector only grows: room for three per slot)
+    std::size_t queued = 0;
     std::vector<SimplexIndex> bad, flat;
   };
   std::vector<Chunk> chunks;
@@ -501,7 +502,7 @@ int repair_inverted(Complex& k) {
 
 MaintenanceReport maintain(Complex& k, const double* move_x, const double* move_y, std::size_t move_slots,
                            const ValenceBounds& bounds, ChunkRunner* runner,
-                           const std::vector<CellIndex>* boundary_cells) {
+                           const std::vector<CellIndex>* boundary_cells, bool count_folds) {
   MaintenanceReport r;
   std::vector<Edge> work;
   std::vector<SimplexIndex> bad, flat;
@@ -533,8 +534,13 @@ MaintenanceReport maintain(Complex& k, const double* move_x, const double* move_
   if (fw.chunks.size() < triangle_chunks) fw.chunks.resize(triangle_chunks);
   for_chunks(runner, triangle_chunks, [&](std::size_t chunk) {
     FoldScratch::Chunk& out = fw.chunks[chunk];
-    out.work.clear(), out.bad.clear(), out.flat.clear();
+    out.bad.clear(), out.flat.clear();
     const ChunkRange range = chunk_range(chunk, slots);
+    // The obtuse tests are data-dependent: each edge is written and kept or not without a
+    // branch (a cursor over room for three per triangle).
+    if (out.work.size() < 3 * (range.end - range.begin)) out.work.resize(3 * (range.end - range.begin));
+    Edge* work_out = out.work.data();
+    std::size_t kept = 0;
     for (std::size_t slot = range.begin; slot < range.end; ++slot) {
       const auto s = static_cast<SimplexIndex>(slot);
       if (!k.simplex_alive(s)) continue;
@@ -546,15 +552,19 @@ MaintenanceReport maintain(Complex& k, const double* move_x, const double* move_
         out.bad.push_back(s);
         continue;
       }
-      if (u.dot(v) < 0) out.work.emplace_back(t[1], t[2]);
-      if (u.dot(w) > 0) out.work.emplace_back(t[2], t[0]);
-      if (v.dot(w) < 0) out.work.emplace_back(t[0], t[1]);
+      work_out[kept] = Edge(t[1], t[2]);
+      kept += u.dot(v) < 0;
+      work_out[kept] = Edge(t[2], t[0]);
+      kept += u.dot(w) > 0;
+      work_out[kept] = Edge(t[0], t[1]);
+      kept += v.dot(w) < 0;
       if (cr * cr < s2 * two_longest(u.squaredNorm(), v.squaredNorm(), w.squaredNorm())) out.flat.push_back(s);
     }
+    out.queued = kept;
   });
   for (std::size_t chunk = 0; chunk < triangle_chunks; ++chunk) {
     const FoldScratch::Chunk& out = fw.chunks[chunk];
-    work.insert(work.end(), out.work.begin(), out.work.end());
+    work.insert(work.end(), out.work.begin(), out.work.begin() + static_cast<std::ptrdiff_t>(out.queued));
     bad.insert(bad.end(), out.bad.begin(), out.bad.end());
     flat.insert(flat.end(), out.flat.begin(), out.flat.end());
   }
@@ -597,7 +607,7 @@ MaintenanceReport maintain(Complex& k, const double* move_x, const double* move_
   // (4) Valence repair, then Lawson flips with hysteresis for moving cells.
   r.valence_flips = repair_valence(k, bounds, &work);
   r.delaunay_flips = lawson(k, work, moving.empty() ? nullptr : &moving, bounds, 4L * long(k.simplex_count() + 1), runner);
-  r.folds_left = count_crossings(k, fw);  // fw.boundary: flips kept the boundary cells
+  if (count_folds) r.folds_left = count_crossings(k, fw);  // fw.boundary: flips kept the boundary cells
   return r;
 }
 

@@ -168,10 +168,12 @@ struct MaintenanceReport {
 // (the same result for any thread count). `boundary_cells` (optional): the complex's boundary
 // cells in increasing slot order, when the caller knows them (flips never change which cells
 // are on the boundary; divisions and deaths do) — it saves the pass over every cell's star
-// that finds them; the result is the same.
+// that finds them; the result is the same. `count_folds` false leaves folds_left at 0 (the
+// count is a diagnostic: a serial pass over the boundary).
 MaintenanceReport maintain(Complex& k, const double* move_x = nullptr, const double* move_y = nullptr,
                            std::size_t move_slots = 0, const ValenceBounds& bounds = {},
-                           ChunkRunner* runner = nullptr, const std::vector<CellIndex>* boundary_cells = nullptr);
+                           ChunkRunner* runner = nullptr, const std::vector<CellIndex>* boundary_cells = nullptr,
+                           bool count_folds = true);
 
 // Geometric tolerance used by every operation: a new triangle must have area at least
 // kMinRelativeArea times its longest edge squared.

@@ -472,16 +472,17 @@ void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>&
         for (int k = 0; k < Dim; ++k) f[k] += scale * (xo[k] - xi[k]);
       }
       for (std::int32_t j = simplex_start[i]; j < simplex_start[i + 1]; ++j) {
-        const auto corner = static_cast<std::size_t>(corner_items[j]);
-        const std::size_t s = corner / C;
         double g[Dim];
+        std::size_t s;
         if constexpr (Dim == 2) {
-          const std::int32_t* q = face_[static_cast<std::size_t>(j)].data();  // the next two corners, see prepare()
+          const std::int32_t* q = face_[static_cast<std::size_t>(j)].data();  // the next two corners and the triangle, see prepare()
+          s = static_cast<std::size_t>(q[2]);
           const double* b = x + static_cast<std::size_t>(q[0]) * 2;
           const double* c = x + static_cast<std::size_t>(q[1]) * 2;
           g[0] = 0.5 * (b[1] - c[1]);
           g[1] = 0.5 * (c[0] - b[0]);
         } else {
+          s = static_cast<std::size_t>(corner_items[j]) / C;
           const std::int32_t* q = face_[static_cast<std::size_t>(j)].data();  // kFace's cells, see prepare()
           const double* po = x + static_cast<std::size_t>(q[0]) * 3;
           const double* pa = x + static_cast<std::size_t>(q[1]) * 3;
@@ -594,7 +595,7 @@ void Physics<Dim>::prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& c
           face_[static_cast<std::size_t>(j)] = {t[f[0]], t[f[1]], t[f[2]]};
         } else {
           const std::size_t v = corner % 3;
-          face_[static_cast<std::size_t>(j)] = {t[(v + 1) % 3], t[(v + 2) % 3], 0};
+          face_[static_cast<std::size_t>(j)] = {t[(v + 1) % 3], t[(v + 2) % 3], static_cast<std::int32_t>(corner / 3)};
         }
       }
     }

@@ -150,8 +150,9 @@ class Physics {
   std::vector<std::int32_t> edge_other_;
   // Per simplex incidence (Incidence::simplices) the cells of the face opposite the corner: in
   // 3D (o, a, b), ordered so that the corner's volume gradient is (x_a − x_o) × (x_b − x_o) / 6;
-  // in 2D (b, c, unused), the next two corners counter-clockwise, the area gradient being
-  // ((y_b − y_c), (x_c − x_b)) / 2. Listed once per step, so a sub-step reads no simplex.
+  // in 2D (b, c, s), the next two corners counter-clockwise, the area gradient being
+  // ((y_b − y_c), (x_c − x_b)) / 2, and the triangle. Listed once per step, so a sub-step reads
+  // no simplex.
   std::vector<std::array<std::int32_t, 3>> face_;
   // The incidence when the connectivity brings none.
   std::vector<std::int32_t> own_edge_start_, own_edges_, own_simplex_start_, own_simplices_;

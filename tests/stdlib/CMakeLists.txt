@@ -15,10 +15,10 @@ endforeach()
 # steps, ~40-55 s CPU each, two at a time): stdlib/phyllotaxis checks the mechanism on each seed (a
 # founder at time 0, every primordium started in the rising generative ring, primordia keep
 # starting, one after another but for rare pairs within Block's one-step latency) and the issue's
-# number, the mean divergence within 5 degrees of 137.5 (measured 137.5, 136.4, 137.0);
+# number, the mean divergence within 5 degrees of 137.5 (measured 138.8, 137.7, 140.5);
 # stdlib/phyllotaxis_angle also asks one start at a time and two thirds of the divergences within
 # 15 degrees of 137.5 (a spiral, not a mean of alternating angles), which the module does not reach
-# yet (5-8 of 14-16; docs/stdlib.md): registered, disabled until it does.
+# yet (7-9 of 14-15; docs/stdlib.md): registered, disabled until it does.
 add_test(NAME stdlib/phyllotaxis
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/test_phyllotaxis.py
                  $<TARGET_FILE:sdsc> ${CMAKE_CURRENT_BINARY_DIR}/out-phyllotaxis)

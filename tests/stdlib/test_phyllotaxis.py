@@ -39,7 +39,7 @@ SKIP = 2
 SEEDS = (1, 2, 3)   # the seed draws which ready cell starts when (std.phyllotaxis `chance`)
 LATENCY = 0.25      # time units: two steps (dt = 0.1) and rounding
 MAX_CLOSE = 0.25    # of the successive starts at most this fraction closer than WINDOW
-MIN_PRIMORDIA = 12  # measured 16-19 over seeds 1-5
+MIN_PRIMORDIA = 12  # measured 17-19 over seeds 1-5
 MIN_EVENTS = 10     # ... starting at separate times (the whole ring starting at once is one event)
 BAND = 2 * 1.2      # examples/phyllotaxis.genome: initiation within 2 widths below the ring
 
@@ -78,7 +78,7 @@ def divergence(a, b):
 
 
 def check_run(f, f0, tag, outcome):
-    """The mechanism (and with outcome, the issue's angle) on one run; returns the divergences."""
+    """The mechanism and the mean divergence (and with outcome, the spiral) on one run; returns the divergences."""
     ring0, ring1 = f0["field.shoot.ring"][0], f["field.shoot.ring"][0]
     rise = (ring1 - ring0) / (f.time - f0.time)
     groups = primordia(f, "shoot.onset")

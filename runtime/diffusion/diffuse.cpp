@@ -20,9 +20,9 @@ struct Job {
   double* p;
   const double* source;  // nullptr: none
   const double* start;   // the first iterate: the guess, or p
-  double *inv, *rhs, *x, *r, *d, *q;
-  // CG state
-  double bb = 0, rz = 0, rr = 0, goal = 0, alpha = 0, beta = 0;
+  double *inv, *x, *r, *d, *q;
+  // CG state; target = Σ b, the amount the solve must end with
+  double bb = 0, rz = 0, rr = 0, goal = 0, alpha = 0, beta = 0, target = 0;
   bool iterating = false;
 };
 
@@ -119,17 +119,17 @@ void Diffuser::step(const Operator& op, std::span<const System> systems, double 
       continue;
     }
     Work& w = work_[k];
-    for (auto* v : {&w.inverse_diagonal, &w.rhs, &w.x, &w.r, &w.d, &w.q}) v->resize(n);
+    for (auto* v : {&w.inverse_diagonal, &w.x, &w.r, &w.d, &w.q}) v->resize(n);
     Job job{k, flux, keep, sys.p.data(), source, sys.guess.empty() ? sys.p.data() : sys.guess.data(),
-            w.inverse_diagonal.data(), w.rhs.data(), w.x.data(), w.r.data(), w.d.data(), w.q.data()};
+            w.inverse_diagonal.data(), w.x.data(), w.r.data(), w.d.data(), w.q.data()};
     jobs.push_back(job);
-    report.bytes = (source ? 16 : 8) * rows + (sys.guess.empty() ? 0 : 8) * rows + 40 * rows  // start: p (+source, guess); inv, rhs, x, r, d
-                   + 24 * rows + 16 * rows;  // amount fix; x in, p out
+    report.bytes = (source ? 16 : 8) * rows + (sys.guess.empty() ? 0 : 8) * rows + 32 * rows  // start: p (+source, guess); inv, x, r, d
+                   + 16 * rows + 16 * rows;  // amount fix (x, volume); x in, p out
   }
   if (jobs.empty()) return;
   partial_.resize(chunks * jobs.size());
   const std::size_t stride = jobs.size();
-  auto part = [&](std::size_t chunk, std::size_t job) -> std::array<double, 3>& { return partial_[chunk * stride + job]; };
+  auto part = [&](std::size_t chunk, std::size_t job) -> std::array<double, 4>& { return partial_[chunk * stride + job]; };
   // Sums job j's per-chunk partials in chunk order (the same bits for any thread count).
   auto total = [&](std::size_t job, int k) {
     double s = 0;
@@ -149,36 +149,33 @@ void Diffuser::step(const Operator& op, std::span<const System> systems, double 
   for (Job& j : jobs) active.push_back(&j);
   auto slot = [&](const Job* j) { return static_cast<std::size_t>(j - jobs.data()); };
 
-  // Start: x = the guess (p_old if none), r = b − A x, d = M⁻¹ r; partials |b|², r·z, |r|².
+  // Start: x = the guess (p_old if none), r = b − A x, d = M⁻¹ r; partials |b|², r·z, |r|², Σ b
+  // (b is used within the row: not stored).
   joint_pass(csr, [&](std::size_t c, std::span<Job* const> group) {
     with_size(group.size(), [&](auto size) {
       constexpr int M = decltype(size)::value;
       const ChunkRange range = chunk_range(c, n);
-      double bb[M] = {}, rz[M] = {}, rr[M] = {}, ax[M], keep[M], flux[M];
+      double bb[M] = {}, rz[M] = {}, rr[M] = {}, sum_b[M] = {}, ax[M], keep[M], flux[M];
       const double* start[M];
       for (int k = 0; k < M; ++k) keep[k] = group[k]->keep, flux[k] = group[k]->flux, start[k] = group[k]->start;
       for (std::size_t i = range.begin; i < range.end; ++i) {
         double wsum = 0;
         for (int e = op.row_start[i]; e < op.row_start[i + 1]; ++e) wsum += op.weight[e];
+        apply_rows<M>(op, i, start, keep, flux, ax);  // A x with x = start
         for (int k = 0; k < M; ++k) {
           Job& j = *group[k];
           j.inv[i] = 1 / (op.volume[i] * j.keep + j.flux * wsum);
-          j.rhs[i] = op.volume[i] * (j.p[i] + (j.source ? dt * j.source[i] : 0.0));
+          const double b = op.volume[i] * (j.p[i] + (j.source ? dt * j.source[i] : 0.0));
           j.x[i] = j.start[i];
-          bb[k] += j.rhs[i] * j.rhs[i];
-        }
-      }
-      for (std::size_t i = range.begin; i < range.end; ++i) {
-        apply_rows<M>(op, i, start, keep, flux, ax);  // x = start (other chunks may not have copied theirs yet)
-        for (int k = 0; k < M; ++k) {
-          Job& j = *group[k];
-          j.r[i] = j.rhs[i] - ax[k];
+          bb[k] += b * b;
+          sum_b[k] += b;
+          j.r[i] = b - ax[k];
           j.d[i] = j.r[i] * j.inv[i];
           rz[k] += j.r[i] * j.d[i];
           rr[k] += j.r[i] * j.r[i];
         }
       }
-      for (int k = 0; k < M; ++k) part(c, slot(group[k])) = {bb[k], rz[k], rr[k]};
+      for (int k = 0; k < M; ++k) part(c, slot(group[k])) = {bb[k], rz[k], rr[k], sum_b[k]};
     });
   });
   std::vector<Job*> still;
@@ -194,6 +191,7 @@ void Diffuser::step(const Operator& op, std::span<const System> systems, double 
     j->rz = total(s, 1);
     j->rr = total(s, 2);
     j->goal = tolerance * tolerance * j->bb;
+    j->target = total(s, 3);
   }
   const int cap = max_iterations > 0 ? max_iterations : 4 * op.cells + 100;
   keep_iterating([&](const Job& j) { return j.bb > 0 && j.rr > j.goal; });
@@ -272,20 +270,19 @@ void Diffuser::step(const Operator& op, std::span<const System> systems, double 
     const ChunkRange range = chunk_range(c, n);
     for (Job* jp : group) {
       const Job& j = *jp;
-      double target = 0, amount = 0, volume = 0;
+      double amount = 0, volume = 0;
       for (std::size_t i = range.begin; i < range.end; ++i) {
-        target += j.rhs[i];
         amount += j.keep * op.volume[i] * j.x[i];
         volume += j.keep * op.volume[i];
       }
-      part(c, slot(jp)) = {target, amount, volume};
+      part(c, slot(jp)) = {amount, volume, 0, 0};
     }
   });
   for (Job& j : jobs) {
     StepReport& report = reports[j.index];
     report.residual = j.bb > 0 ? std::sqrt(j.rr / j.bb) : 0.0;
     const std::size_t s = slot(&j);
-    const double target = total(s, 0), amount = total(s, 1), volume = total(s, 2);
+    const double target = j.target, amount = total(s, 0), volume = total(s, 1);
     const double delta = (target - amount) / volume;
     report.mass_fix = target != 0 ? std::abs(target - amount) / std::abs(target) : 0.0;
     const double* x = j.x;

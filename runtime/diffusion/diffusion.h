@@ -155,11 +155,11 @@ class Diffuser {
  private:
   // One system's vectors (kept between calls: no allocation once warm).
   struct Work {
-    std::vector<double> inverse_diagonal, rhs, x, r, d, q;
+    std::vector<double> inverse_diagonal, x, r, d, q;
   };
   Operator op_;
   std::vector<Work> work_;
-  std::vector<std::array<double, 3>> partial_;  // per system and row chunk
+  std::vector<std::array<double, 4>> partial_;  // per system and row chunk
 };
 
 }  // namespace sds::diffusion

@@ -106,7 +106,7 @@ target_link_libraries(sds_bench_divide2d PRIVATE sds_topology sds_mesh)
 
 # --- simulation tests: diffusion and physics on small structured meshes ---
 file(GLOB SDS_SIM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
-add_executable(sds_sim_tests ${SDS_SIM_TEST_SOURCES})
+add_executable(sds_sim_tests ${SDS_SIM_TEST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/collision/alloc_count.cpp)
 target_link_libraries(sds_sim_tests PRIVATE sds_sim sds_mesh Catch2::Catch2)
 catch_discover_tests(sds_sim_tests PROPERTIES LABELS sim)
 

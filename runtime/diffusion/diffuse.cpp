@@ -13,19 +13,6 @@
 namespace sds::diffusion {
 namespace {
 
-// The solve's per-system constants and pointers into its vectors.
-struct Job {
-  std::size_t index;  // in the caller's systems (and reports)
-  double flux, keep;
-  double* p;
-  const double* source;  // nullptr: none
-  const double* start;   // the first iterate: the guess, or p
-  double *inv, *x, *r, *d, *q;
-  // CG state; target = Σ b, the amount the solve must end with
-  double bb = 0, rz = 0, rr = 0, goal = 0, alpha = 0, beta = 0, target = 0;
-  bool iterating = false;
-};
-
 // out[k] = (A_k v_k)_i for the M jobs' vectors v[k]: V_i keep_k v_i + flux_k Σ_j w_ij (v_i − v_j)
 // over row i's neighbours. The row is read once; each job's sum takes its terms in the row's
 // order (a job alone gets the same bits).
@@ -98,8 +85,8 @@ void Diffuser::step(const Operator& op, std::span<const System> systems, double 
     return static_cast<int>(s);
   };
 
-  std::vector<Job> jobs;
-  jobs.reserve(systems.size());
+  std::vector<Job>& jobs = jobs_;
+  jobs.clear();
   if (work_.size() < systems.size()) work_.resize(systems.size());
   for (std::size_t k = 0; k < systems.size(); ++k) {
     const System& sys = systems[k];
@@ -136,7 +123,8 @@ void Diffuser::step(const Operator& op, std::span<const System> systems, double 
     for (std::size_t c = 0; c < chunks; ++c) s += part(c, job)[static_cast<std::size_t>(k)];
     return s;
   };
-  std::vector<Job*> active;
+  std::vector<Job*>& active = active_;
+  active.clear();
   // Runs body(chunk, group) over the row chunks for `active` in groups of at most kGroup jobs
   // (each group one pass over the rows), and charges `shared` bytes per pass, split evenly.
   auto joint_pass = [&](double shared, auto&& body) {
@@ -178,7 +166,7 @@ void Diffuser::step(const Operator& op, std::span<const System> systems, double 
       for (int k = 0; k < M; ++k) part(c, slot(group[k])) = {bb[k], rz[k], rr[k], sum_b[k]};
     });
   });
-  std::vector<Job*> still;
+  std::vector<Job*>& still = still_;
   auto keep_iterating = [&](auto&& keep) {
     still.clear();
     for (Job* j : active)
@@ -247,11 +235,11 @@ void Diffuser::step(const Operator& op, std::span<const System> systems, double 
       ++report.iterations;
       j.rr = total(slot(&j), 1);
       const double rz_next = total(slot(&j), 2);
-      if (j.rr <= j.goal) return false;  // converged: the last d update is skipped
+      if (j.rr <= j.goal || report.iterations >= cap) return false;  // done: no d update
       j.beta = rz_next / j.rz;
       j.rz = rz_next;
       report.bytes += 32 * rows;  // d = z + beta d
-      return report.iterations < cap;
+      return true;
     });
     joint_pass(0, [&](std::size_t c, std::span<Job* const> group) {
       const ChunkRange range = chunk_range(c, n);

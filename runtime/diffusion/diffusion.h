@@ -157,8 +157,21 @@ class Diffuser {
   struct Work {
     std::vector<double> inverse_diagonal, x, r, d, q;
   };
+  // A system's solve: its constants, pointers into its vectors, and CG state (target = Σ b,
+  // the amount the solve must end with).
+  struct Job {
+    std::size_t index;  // in the caller's systems (and reports)
+    double flux, keep;
+    double* p;
+    const double* source;  // nullptr: none
+    const double* start;   // the first iterate: the guess, or p
+    double *inv, *x, *r, *d, *q;
+    double bb = 0, rz = 0, rr = 0, goal = 0, alpha = 0, beta = 0, target = 0;
+  };
   Operator op_;
   std::vector<Work> work_;
+  std::vector<Job> jobs_;  // this call's iterative systems; `active_`, `still_`: those iterating
+  std::vector<Job*> active_, still_;
   std::vector<std::array<double, 4>> partial_;  // per system and row chunk
 };
 

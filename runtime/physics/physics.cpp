@@ -621,14 +621,15 @@ double Physics<Dim>::bound(const Bodies<Dim>& bodies) const {
 // at the start are those the last step's final passes computed, to the bit.
 template <int Dim>
 bool Physics<Dim>::same_as_last(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
-                                const Params& params) const {
+                                const Params& params) {
   const std::size_t n = bodies.mass.size();
   if (connectivity.version == 0 || connectivity.version != last_version_ || params.kd != last_kd_ ||
       params.kv != last_kv_ || last_radius_.size() != n || x_.size() != n * Dim)
     return false;
   const bool active = !bodies.active_force[0].empty();
   if (active != (last_active_.size() == n * Dim)) return false;
-  std::vector<std::uint8_t> differs(chunk_count(n), 0);
+  std::vector<std::uint8_t>& differs = differs_;
+  differs.assign(chunk_count(n), 0);
   for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
     const ChunkRange r = chunk_range(chunk, n);
     bool d = false;

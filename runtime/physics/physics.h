@@ -123,7 +123,7 @@ class Physics {
   void cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Incidence& incidence,
                  const Params& params, const CellUpdate& update);
   void open_pass(const Bodies<Dim>& bodies, double h);
-  bool same_as_last(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params) const;
+  bool same_as_last(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params);
   void remember(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params);
   void prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, bool same_lists);
   double block_bound(const Bodies<Dim>& bodies, const Incidence& incidence, const Params& params, std::size_t i) const;
@@ -144,6 +144,7 @@ class Physics {
   std::uint64_t last_version_ = 0;
   double last_kd_ = 0, last_kv_ = 0;
   std::vector<double> last_radius_, last_active_;
+  std::vector<std::uint8_t> differs_;  // same_as_last()'s per-chunk result
   // Per edge and per simplex the factor of its force (see element_pass()); per simplex its
   // Hessian eigenvalue bound; per edge incidence (Incidence::edges) the other cell.
   std::vector<double> edge_scale_, simplex_scale_, simplex_row_;

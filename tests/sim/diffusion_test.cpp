@@ -5,6 +5,7 @@
 #include "diffusion/diffusion.h"
 #include "meshes.h"
 
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -281,4 +282,21 @@ TEST_CASE("A joint solve of several proteins gives each one's own solve, to the 
       }
     }
   }
+}
+
+extern std::atomic<long> g_allocations;  // tests/collision/alloc_count.cpp
+
+TEST_CASE("A warm Diffuser's joint solve does not allocate", "[sim][diffusion]") {
+  const test::Mesh2 m = test::grid(20, 12, 0.5, 0.35, 9);
+  const Operator op = operator_of(m);
+  std::vector<double> a = random_field(op.cells, 1), b = random_field(op.cells, 2), c = random_field(op.cells, 3);
+  const std::vector<Diffuser::System> systems = {
+      {a, {}, {1.0, 0.1}, {}}, {b, {}, {0.05, 0.2}, {}}, {c, {}, {0.0, 0.2}, {}}};
+  std::vector<diffusion::StepReport> reports(systems.size());
+  Diffuser diffuser;
+  diffuser.step(op, systems, 0.1, reports);  // warms its vectors
+  const long before = g_allocations.load();
+  diffuser.step(op, systems, 0.1, reports);
+  CHECK(g_allocations.load() - before == 0);
+  CHECK(reports[0].iterations > 0);
 }

@@ -422,6 +422,30 @@ TEST_CASE("protein_amount (stats.csv's totals) is the amount pure diffusion cons
   CHECK(reached > 5);
 }
 
+TEST_CASE("A settled organism's physics starts from the last step's forces, with the same bits", "[sim][step]") {
+  // Springs on, nothing grows or moves: after the first steps nothing changes between one
+  // physics stage and the next, so most steps reuse the forces the last one ended with. The
+  // same run with the connectivity rebuilt every step (a new adjacency version, no reuse) must
+  // end in the same state, bit for bit.
+  auto run_settled = [](bool rebuild_every_step, std::int64_t* carried) {
+    GenomeSpec g = test_genome();
+    g.kernel = diffusion_only_kernel;
+    Simulation sim(g, test_organism(), 2);
+    for (int s = 0; s < 40; ++s) {
+      if (rebuild_every_step) (void)sim.organism();  // mutable access: the connectivity is rebuilt
+      REQUIRE(sim.step());
+    }
+    *carried = sim.physics_carried();
+    return sim.state_hash();
+  };
+  std::int64_t reused = 0, rebuilt = 0;
+  const std::uint64_t a = run_settled(false, &reused), b = run_settled(true, &rebuilt);
+  INFO("steps whose physics reused the last forces: " << reused << " of 40 (rebuilt every step: " << rebuilt << ")");
+  CHECK(a == b);
+  CHECK(rebuilt == 0);
+  CHECK(reused >= 25);  // 30 measured: the first steps' Delaunay flips change the lists
+}
+
 TEST_CASE("action counts add up to the change in cells", "[sim][step]") {
   Simulation sim(test_genome(), test_organism(), 1);
   const auto before = static_cast<int64_t>(std::as_const(sim).organism().complex.cell_count());

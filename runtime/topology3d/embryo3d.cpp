@@ -69,7 +69,12 @@ struct TetgenResult {
   std::vector<std::array<int, 4>> tets;
 };
 
-TetgenResult run_tetgen(const Surface& s, double max_volume, double ratio = 1.6) {
+// keep_surface: TetGen inserts no point on the surface (-Y), which the built-in shapes sample at
+// the cell spacing themselves. Without it, Delaunay refinement splits the surface wherever
+// interior points encroach on it, and the surface ends up several times denser than the
+// interior (a 3000-cell sphere was 65% surface cells, of half the interior radius: light
+// cells that set the physics sub-step).
+TetgenResult run_tetgen(const Surface& s, double max_volume, bool keep_surface, double ratio = 1.6) {
   tetgenio in, out;
   in.firstnumber = 0;
   in.numberofpoints = int(s.points.size());
@@ -90,10 +95,12 @@ TetgenResult run_tetgen(const Surface& s, double max_volume, double ratio = 1.6)
   }
   // p: a piecewise linear complex; q: radius-edge ratio bound (1.6; stricter bounds refine
   // curved surfaces many times over the requested count); a: volume bound; O7: all of TetGen's
-  // mesh optimisations; Q: quiet; z: zero-based output.
+  // mesh optimisations (O2, TetGen's default level, with a kept surface: O7 ran for over 15
+  // minutes on a 10^5-cell sphere whose surface it may not change, and gave the same meshes on
+  // smaller ones); Y: keep the surface; Q: quiet; z: zero-based output.
   std::ostringstream sw;
   sw.precision(17);
-  sw << "pq" << ratio << "a" << max_volume << "O7Qz";
+  sw << "pq" << ratio << "a" << max_volume << (keep_surface ? "O2QzY" : "O7Qz");
   std::string switches = sw.str();
   try {
     tetrahedralize(switches.data(), &in, &out);
@@ -218,7 +225,7 @@ Complex finish(const TetgenResult& r) {
 
 // The volume bound adjusted over a few TetGen runs on a fixed surface until the count is near
 // `cells`; returns the run nearest it.
-TetgenResult tune_volume_bound(const Surface& s, double start_bound, int cells, int runs) {
+TetgenResult tune_volume_bound(const Surface& s, double start_bound, int cells, int runs, bool keep_surface) {
   TetgenResult best;
   double best_error = INFINITY;
   // Refinement cascades make the count jump at some bounds; another radius-edge ratio moves the
@@ -227,7 +234,7 @@ TetgenResult tune_volume_bound(const Surface& s, double start_bound, int cells, 
     double bound = start_bound;
     double too_small = 0, too_large = INFINITY;  // bounds known to give too many / too few cells
     for (int run = 0; run < runs; ++run) {
-      TetgenResult r = run_tetgen(s, bound, ratio);
+      TetgenResult r = run_tetgen(s, bound, keep_surface, ratio);
       std::size_t used = used_points(r);
       double error = std::abs(double(used) - cells) / cells;
       if (error < best_error) best_error = error, best = std::move(r);
@@ -243,21 +250,22 @@ TetgenResult tune_volume_bound(const Surface& s, double start_bound, int cells, 
   return best;
 }
 
-// A built-in shape: the surface spacing h is corrected by the cube root of the count ratio over
-// a few runs (the surface's vertex count moves in steps), then the volume bound fine-tunes the
-// interior on the best surface.
+// A built-in shape: its surface is sampled at spacing h and kept as it is (TetGen adds points
+// inside only), so surface and interior cells are alike in size; h is corrected by the cube
+// root of the count ratio over a few runs (the surface's vertex count moves in steps), then
+// the volume bound fine-tunes the interior on the best surface.
 template <class SurfaceOf>
 Complex fill_shape(SurfaceOf&& surface_of, double volume, int cells) {
   double h = 1.4 * std::cbrt(std::sqrt(2.0) * volume / cells), best_h = h;
   double best_error = INFINITY;
   for (int run = 0; run < 4; ++run) {
-    std::size_t used = used_points(run_tetgen(surface_of(h), 2 * tet_volume(h)));
+    std::size_t used = used_points(run_tetgen(surface_of(h), 2 * tet_volume(h), true));
     double error = std::abs(double(used) - cells) / cells;
     if (error < best_error) best_error = error, best_h = h;
     if (error < 0.04 || used == 0) break;
     h *= std::cbrt(std::clamp(double(used) / cells, 0.125, 8.0));
   }
-  return finish(tune_volume_bound(surface_of(best_h), 2 * tet_volume(best_h), cells, 6));
+  return finish(tune_volume_bound(surface_of(best_h), 2 * tet_volume(best_h), cells, 6, true));
 }
 
 // Midpoint subdivision (each triangle into four, the surface's shape unchanged) until no edge
@@ -298,7 +306,7 @@ Complex tetrahedralise(const Surface& s, int cells) {
   // The surface's shape is fixed: long edges are subdivided to about the mesh spacing, then the
   // volume bound steers the count.
   const double h = 1.4 * std::cbrt(std::sqrt(2.0) * volume / cells);
-  return finish(tune_volume_bound(subdivide(s, 2.5 * h), 2 * tet_volume(h), cells, 8));
+  return finish(tune_volume_bound(subdivide(s, 2.5 * h), 2 * tet_volume(h), cells, 8, false));
 }
 
 Surface sphere_surface(double rx, double ry, double rz, double spacing) {
@@ -306,13 +314,16 @@ Surface sphere_surface(double rx, double ry, double rz, double spacing) {
   check_size(ry, "ry");
   check_size(rz, "rz");
   check_size(spacing, "spacing");
-  // A cube's surface, each face a grid, warped onto the sphere (tan warp: near-equal cells).
-  const double mean_r = std::cbrt(rx * ry * rz);
-  const int m = std::max(2, int(std::lround(M_PI * mean_r / (2 * spacing))));
-  Surface s = lattice_box(m, m, m);
+  // A cube's surface, each face a grid, warped onto the sphere (tan warp: near-equal cells);
+  // each axis has as many grid steps as a quarter of the ellipse along it needs at `spacing`,
+  // so that an ellipsoid's surface triangles are as even as a sphere's.
+  const double r[3] = {rx, ry, rz};
+  int m[3];
+  for (int d = 0; d < 3; ++d) m[d] = std::max(2, int(std::lround(M_PI * r[d] / (2 * spacing))));
+  Surface s = lattice_box(m[0], m[1], m[2]);
   for (Eigen::Vector3d& p : s.points) {
     Eigen::Vector3d q;
-    for (int d = 0; d < 3; ++d) q[d] = std::tan((2.0 * p[d] / m - 1.0) * M_PI / 4);
+    for (int d = 0; d < 3; ++d) q[d] = std::tan((2.0 * p[d] / m[d] - 1.0) * M_PI / 4);
     q.normalize();
     p = {rx * q.x(), ry * q.y(), rz * q.z()};
   }

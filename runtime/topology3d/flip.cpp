@@ -501,6 +501,27 @@ double move(Complex& k, CellIndex c, const Eigen::Vector3d& direction, double di
       for (int i = 0; i < 3; ++i)
         if (flip32(k, f[i], f[(i + 1) % 3])) return true;
     }
+    // None of those: any flip of a tetrahedron the move would flatten whose new tetrahedra with
+    // c are well shaped with c at p (a flip that suits where c is going, not where it is).
+    for (SimplexIndex s : star) {
+      if (!k.simplex_alive(s)) continue;
+      const Simplex t = k.simplex(s);
+      Eigen::Vector3d v[4];
+      for (int i = 0; i < 4; ++i) v[i] = t[i] == c ? p : pos(k, t[i]);
+      if (well_shaped(v[0], v[1], v[2], v[3])) continue;
+      const bool done = for_each_flip_of(k, s, [&](const Flip& f) {
+        for (int a = 0; a < f.n_added; ++a) {
+          const Simplex& u = f.added[a];
+          if (std::find(u.begin(), u.end(), c) == u.end()) continue;
+          Eigen::Vector3d w[4];
+          for (int i = 0; i < 4; ++i) w[i] = u[i] == c ? p : pos(k, u[i]);
+          if (!well_shaped(w[0], w[1], w[2], w[3])) return false;
+        }
+        apply(k, f);
+        return true;
+      });
+      if (done) return true;
+    }
     return false;
   };
   double d = distance;

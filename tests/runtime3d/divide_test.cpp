@@ -111,7 +111,9 @@ TEST_CASE("boundary division along and away from the boundary", "[runtime3d][div
     Eigen::Vector3d p0 = at(k, c);
     double r0 = k.radius(c);
     Eigen::Vector3d n = topo3d::boundary_normal(k, c);
-    topo3d::Division d = topo3d::divide(k, c, Eigen::Vector3d(0, 1, 0));  // outward: turned inward
+    // Along the cell's own outward normal (turned inward), so that the split and the check below
+    // use the same direction (the cell is only near the pole: its normal is not +y).
+    topo3d::Division d = topo3d::divide(k, c, n);
     check_division(k, d, p0, r0, -n);
     CHECK(k.link_shape_3d(d.fore) == Shape::Sphere);
     CHECK(k.link_shape_3d(d.aft) == Shape::Disk);

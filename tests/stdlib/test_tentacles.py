@@ -7,7 +7,7 @@ must not hang on one chaotic run).
 Measured from each run's own last .vtu frame. The body's surface at the band is the median
 distance from the axis (z) of the band's boundary body cells (z in [2, 3]); a tentacle is a
 connected component (through the run's own simplices) of at least MIN_CELLS cells of tissue
-`tentacle` (a budded patch has 6-19 cells; each budded cell divides up to twice) whose
+`tentacle` (a budded patch has 5-11 cells; each budded cell divides up to twice) whose
 outermost cell lies at least PROTRUSION (a cell diameter) beyond that surface. Other
 tentacle-cell components (a few cells left inside the body) are few and small. The tentacles
 sit round the band at its height, one in each of N directions 360/N degrees apart (the

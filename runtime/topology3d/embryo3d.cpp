@@ -362,6 +362,23 @@ Complex box(double width, double height, double depth, int cells) {
   return fill_shape([&](double h) { return box_surface(width, height, depth, h); }, width * height * depth, cells);
 }
 
+CellSizes cell_sizes(const Complex& k) {
+  CellSizes out;
+  out.smallest_radius = INFINITY;
+  for (CellIndex c : k.cells()) {
+    const double r = k.radius(c);
+    out.smallest_radius = std::min(out.smallest_radius, r);
+    if (topo3d::on_boundary(k, c))
+      ++out.surface, out.surface_radius += r;
+    else
+      ++out.interior, out.interior_radius += r;
+  }
+  if (out.surface) out.surface_radius /= out.surface;
+  if (out.interior) out.interior_radius /= out.interior;
+  if (!std::isfinite(out.smallest_radius)) out.smallest_radius = 0;
+  return out;
+}
+
 std::optional<Surface> read_obj(const std::string& path, std::string* error) {
   auto fail = [&](int line, const std::string& what) -> std::optional<Surface> {
     *error = path + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + what;

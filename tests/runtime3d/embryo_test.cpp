@@ -73,6 +73,28 @@ TEST_CASE("sphere, ellipsoid and box embryos", "[runtime3d][embryo]") {
   CHECK_THROWS_AS(mesh3d::box(1, 1, 1, 2), std::invalid_argument);
 }
 
+TEST_CASE("built-in embryos are as fine on the surface as inside", "[runtime3d][embryo]") {
+  // The surface is kept as built at the cell spacing: surface cells are neither more crowded
+  // nor lighter than interior ones (when TetGen refined it, a 3000-cell sphere was 65% surface
+  // cells of 0.63 times the interior radius, smallest 0.034 against 0.16 inside).
+  struct Case {
+    Complex k;
+    double max_surface_share;
+  };
+  Case cases[] = {{mesh3d::sphere(2.0, 3000), 0.40}, {mesh3d::sphere(5.0, 20000), 0.25},
+                  {mesh3d::ellipsoid(3.0, 1.0, 1.5, 2000), 0.55}, {mesh3d::box(2.0, 1.0, 3.0, 2000), 0.55}};
+  for (const Case& c : cases) {
+    const Complex& k = c.k;
+    const mesh3d::CellSizes z = mesh3d::cell_sizes(k);
+    REQUIRE(z.interior > 0);
+    INFO(k.cell_count() << " cells, " << z.surface << " on the surface; radius " << z.surface_radius << " on it, "
+                        << z.interior_radius << " inside, smallest " << z.smallest_radius);
+    CHECK(double(z.surface) / double(k.cell_count()) <= c.max_surface_share);
+    CHECK(z.surface_radius >= 0.85 * z.interior_radius);
+    CHECK(z.smallest_radius >= 0.6 * z.interior_radius);
+  }
+}
+
 TEST_CASE("embryos are deterministic", "[runtime3d][embryo]") {
   Complex a = mesh3d::sphere(1.0, 400), b = mesh3d::sphere(1.0, 400);
   REQUIRE(a.cell_count() == b.cell_count());

@@ -46,18 +46,9 @@ int main(int argc, char** argv) {
     const Complex k = s.kind == "box" ? mesh3d::box(s.a, s.b, s.c, s.cells) : mesh3d::ellipsoid(s.a, s.b, s.c, s.cells);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const topo3d::QualityStats q = topo3d::measure_quality(k);
-    int surface = 0, inner = 0;
-    double r_surface = 0, r_inner = 0, r_min = INFINITY;
-    for (CellIndex c : k.cells()) {
-      const double r = k.radius(c);
-      r_min = std::min(r_min, r);
-      if (topo3d::on_boundary(k, c))
-        ++surface, r_surface += r;
-      else
-        ++inner, r_inner += r;
-    }
-    r_surface /= std::max(surface, 1);
-    r_inner /= std::max(inner, 1);
+    const mesh3d::CellSizes z = mesh3d::cell_sizes(k);
+    const int surface = z.surface;
+    const double r_surface = z.surface_radius, r_inner = z.interior_radius, r_min = z.smallest_radius;
     const double fraction = double(surface) / double(k.cell_count());
     std::printf("%-9s %6d %6zu %6.0f%% %8.3f %8.3f %8.3f %9.1f %8d %7.2f\n", s.kind.c_str(), s.cells, k.cell_count(),
                 100 * fraction, r_surface, r_inner, r_min, q.min_dihedral_deg, q.max_valence, seconds);

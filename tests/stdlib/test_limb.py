@@ -12,9 +12,11 @@ numbers, so --seed changes nothing). On each run:
 - the ridge (tissue aer) is at the distal end: its cells' mean x in the distal quarter.
 A control proves the elongation comes from growth: the same genome with growth_rate 0 (the
 progress zone still there and signalling, the ridge still pulled) must stay below 1.5.
-Not yet reached (docs/stdlib.md): the whole-extent ratio is >= 2 on every setting, but the
-solid length and the ridge's position are not; registered in tests/stdlib/CMakeLists.txt but
-DISABLED until they are; run it directly to measure (6 runs of ~5-10 s, two at a time).
+Not yet reached (docs/stdlib.md): on the embryos that keep their sampled surface the whole
+extent is 1.52-1.98, the solid length 1.46-1.74 (negative on cells 330, where the pulled
+organism leaves its start) and the ridge is never distal; registered in
+tests/stdlib/CMakeLists.txt but DISABLED until they are; run it directly to measure (6 runs
+of 3-14 s, two at a time, ~40 s).
 Usage: test_limb.py SDSC OUT_DIR"""
 import os, sys
 

@@ -285,6 +285,14 @@ RunOutcome run_genome(const model::Model& m, const std::string& genome_path, con
                  static_cast<long long>(a.divisions + a.refused_divisions), static_cast<long long>(a.refused_deaths),
                  static_cast<long long>(a.deaths + a.refused_deaths), static_cast<long long>(a.first_refused_step),
                  static_cast<unsigned long long>(a.first_refused_cell));
+  if (const Simulation::PositionRestores& r = sim.position_restores(); r.steps > 0)
+    std::fprintf(stderr,
+                 "%s: note: in %lld of %lld steps physics inverted simplices that flips could not repair, and %lld cell "
+                 "positions were put back to where the step's physics started (those cells did not move that step); "
+                 "the first at step %lld, cell %llu\n",
+                 name.c_str(), static_cast<long long>(r.steps), static_cast<long long>(sim.steps_done()),
+                 static_cast<long long>(r.cells), static_cast<long long>(r.first_step),
+                 static_cast<unsigned long long>(r.first_cell));
   if (const Simulation::DiffusionStats& d = sim.diffusion_stats(); d.unconverged > 0)
     std::fprintf(stderr,
                  "%s: note: %lld of %lld diffusion solves stopped before converging (worst relative residual %.3g); "

@@ -109,6 +109,19 @@ void Simulation::rebuild_adjacency() {
   ++adjacency_version_;
 }
 
+void Simulation::count_restores() {
+  if (restored_.empty()) return;
+  std::sort(restored_.begin(), restored_.end());
+  restored_.erase(std::unique(restored_.begin(), restored_.end()), restored_.end());
+  if (position_restores_.first_step < 0) {
+    position_restores_.first_step = step_;
+    position_restores_.first_cell = org_.complex.id(restored_.front());
+  }
+  ++position_restores_.steps;
+  position_restores_.cells += static_cast<int64_t>(restored_.size());
+  restored_.clear();
+}
+
 void Simulation::accumulate_cell_volumes(std::vector<double>& v, std::vector<double>& shares) const {
   // Each simplex's share once per simplex, then each cell's shares gathered per cell (in its
   // incidence order), both split over threads.
@@ -569,10 +582,12 @@ bool Simulation::stage_mesh() {
         if (2 * static_cast<size_t>(c) + 1 >= before_physics_.size()) continue;
         std::copy(&before_physics_[2 * c], &before_physics_[2 * c] + 2, k.position_data(c));
         org_.velocity[2 * c] = org_.velocity[2 * c + 1] = 0;
+        restored_.push_back(c);
       }
     }
     bad = inverted();
   }
+  count_restores();
   if (!bad.empty())
     return fail("mesh", "a simplex is inverted (signed measure " + std::to_string(k.signed_volume(bad[0])) +
                             ") and mesh maintenance could not repair it", k.simplex(bad[0])[0]);

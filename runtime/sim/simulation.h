@@ -113,6 +113,16 @@ class Simulation {
     uint64_t first_refused_cell = 0;
   };
   const ActionCounts& action_counts() const { return action_counts_; }
+  // The mesh stage's last resort: when physics inverted simplices that flips could not repair,
+  // their corners went back to their positions from before the physics stage (velocities
+  // zeroed), so those cells did not move that step. Counted over the run.
+  struct PositionRestores {
+    int64_t steps = 0;           // steps in which some cell was put back
+    int64_t cells = 0;           // cells put back, summed over those steps (each cell once a step)
+    int64_t first_step = -1;     // the first: step and one of its cells' id
+    uint64_t first_cell = 0;
+  };
+  const PositionRestores& position_restores() const { return position_restores_; }
   // Last computed field values per cell slot ([field][slot]).
   const std::vector<std::vector<double>>& fields() const { return field_; }
 
@@ -183,6 +193,9 @@ class Simulation {
   SimError error_;
   StageTimes times_;
   ActionCounts action_counts_;
+  PositionRestores position_restores_;
+  std::vector<CellIndex> restored_;  // this step's restored cells (scratch)
+  void count_restores();             // from restored_: sorts, dedups, adds to position_restores_
   DiffusionStats diffusion_stats_;
   int64_t physics_substeps_ = 0;
   int64_t physics_carried_ = 0;

@@ -181,9 +181,11 @@ bool Simulation::stage_mesh_3d() {
         if (3 * static_cast<std::size_t>(c) + 2 >= before_physics_.size()) continue;
         std::copy(&before_physics_[3 * c], &before_physics_[3 * c] + 3, k.position_data(c));
         org_.velocity[3 * c] = org_.velocity[3 * c + 1] = org_.velocity[3 * c + 2] = 0;
+        restored_.push_back(c);
       }
     find_inverted();
   }
+  count_restores();
   if (!bad.empty())
     return fail("mesh", "a tetrahedron is inverted (signed volume " + std::to_string(k.signed_volume(bad[0])) +
                             ") and mesh maintenance could not repair it", k.simplex(bad[0])[0]);

@@ -194,3 +194,53 @@ TEST_CASE("3D diffusion spreads the protein and keeps its amount without sources
   CHECK(lo > 0.0);
   CHECK(hi < 1.0);
 }
+
+TEST_CASE("3D: cells that physics moves where flips cannot keep the mesh valid are put back and counted",
+          "[sim3d][mesh]") {
+  // One interior cell is driven far through its neighbours in one step: the tetrahedra of its
+  // star turn over, no flip repairs that, and the mesh stage puts the corners back.
+  auto run = [](double speed, Eigen::Vector3d& start, Eigen::Vector3d& end) {
+    Organism o(mesh3d::sphere(3.0, 300));
+    o.resize(0, 0, 1);
+    CellIndex centre = kNone;
+    for (CellIndex c : o.complex.cells()) {
+      o.mass[c] = cell_mass(3, o.complex.radius(c));
+      if (centre == kNone || Eigen::Vector3d(o.complex.position_data(c)).norm() <
+                                 Eigen::Vector3d(o.complex.position_data(centre)).norm())
+        centre = c;
+    }
+    const CellId target = o.complex.id(centre);
+    start = Eigen::Vector3d(o.complex.position_data(centre));
+    GenomeSpec g;
+    g.dimensions = 3;
+    g.dt = 0.02;
+    g.genes = {"g"};
+    g.kernel = [target, speed](const SdsCells* c, const SdsGlobals*, const SdsOutputs* out, int64_t b, int64_t e) {
+      for (int64_t i = b; i < e; ++i) {
+        out->gene_activity[0][i] = 0;
+        out->growth[i] = 0;
+        out->move_x[i] = c->id[i] == target ? speed : 0.0;
+        out->move_y[i] = out->move_z[i] = 0;
+        out->divide[i] = out->die[i] = 0;
+        out->become[i] = -1;
+      }
+    };
+    Simulation sim(g, std::move(o), 1);
+    REQUIRE(sim.step());
+    REQUIRE(sim.organism().complex.validate().empty());
+    const Complex& k = sim.organism().complex;
+    for (CellIndex c : k.cells())
+      if (k.id(c) == target) end = Eigen::Vector3d(k.position_data(c));
+    return sim.position_restores();
+  };
+  Eigen::Vector3d start, end;
+  const Simulation::PositionRestores pushed = run(1e5, start, end);
+  CHECK(pushed.steps == 1);
+  CHECK(pushed.cells >= 1);
+  CHECK(pushed.first_step == 0);
+  CHECK(end == start);  // put back exactly where the step began
+  const Simulation::PositionRestores calm = run(0.0, start, end);
+  CHECK(calm.steps == 0);
+  CHECK(calm.cells == 0);
+  CHECK(calm.first_step == -1);
+}

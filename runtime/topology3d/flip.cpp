@@ -475,47 +475,37 @@ double move(Complex& k, CellIndex c, const Eigen::Vector3d& direction, double di
   if (!k.alive(c) || !(distance > 0) || !(direction.squaredNorm() > 0) || !std::isfinite(distance)) return 0;
   const Eigen::Vector3d dir = direction.normalized();
   const Eigen::Vector3d p0 = pos(k, c);
+  // Whether tetrahedron t is well shaped with c at p (the others where they are).
+  auto shaped_with_c_at = [&](const Simplex& t, const Eigen::Vector3d& p) {
+    Eigen::Vector3d v[4];
+    for (int i = 0; i < 4; ++i) v[i] = t[i] == c ? p : pos(k, t[i]);
+    return well_shaped(v[0], v[1], v[2], v[3]);
+  };
   auto star_ok = [&](const Eigen::Vector3d& p) {
-    for (SimplexIndex s : k.incident(c)) {
-      Simplex t = k.simplex(s);
-      Eigen::Vector3d v[4];
-      for (int i = 0; i < 4; ++i) v[i] = t[i] == c ? p : pos(k, t[i]);
-      if (!well_shaped(v[0], v[1], v[2], v[3])) return false;
-    }
+    for (SimplexIndex s : k.incident(c))
+      if (!shaped_with_c_at(k.simplex(s), p)) return false;
     return true;
   };
-  // Exchange neighbours: a tetrahedron of the star that the move would flatten is flipped away
-  // across its face opposite c (2-3, else 3-2 on an edge of that face), making c adjacent to
-  // the cell beyond it.
+  // Exchange neighbours: a tetrahedron of the star that the move to p would flatten is flipped
+  // away across its face opposite c (2-3, else 3-2 on an edge of that face), making c adjacent
+  // to the cell beyond it; failing those, any flip of such a tetrahedron whose new tetrahedra
+  // with c are well shaped with c at p (a flip that suits where c is going, not where it is).
   auto exchange = [&](const Eigen::Vector3d& p) {
-    thread_local std::vector<SimplexIndex> star;
-    star = k.incident(c);
-    for (SimplexIndex s : star) {
-      if (!k.simplex_alive(s)) continue;
-      const Simplex t = k.simplex(s);
-      Eigen::Vector3d v[4];
-      for (int i = 0; i < 4; ++i) v[i] = t[i] == c ? p : pos(k, t[i]);
-      if (well_shaped(v[0], v[1], v[2], v[3])) continue;
-      Tri f = detail::opposite_face(t, c);
+    thread_local std::vector<SimplexIndex> flattened;
+    flattened.clear();
+    for (SimplexIndex s : k.incident(c))
+      if (!shaped_with_c_at(k.simplex(s), p)) flattened.push_back(s);
+    for (SimplexIndex s : flattened) {  // a refused flip changes nothing: the list stays valid
+      Tri f = detail::opposite_face(k.simplex(s), c);
       if (flip23(k, f[0], f[1], f[2])) return true;
       for (int i = 0; i < 3; ++i)
         if (flip32(k, f[i], f[(i + 1) % 3])) return true;
     }
-    // None of those: any flip of a tetrahedron the move would flatten whose new tetrahedra with
-    // c are well shaped with c at p (a flip that suits where c is going, not where it is).
-    for (SimplexIndex s : star) {
-      if (!k.simplex_alive(s)) continue;
-      const Simplex t = k.simplex(s);
-      Eigen::Vector3d v[4];
-      for (int i = 0; i < 4; ++i) v[i] = t[i] == c ? p : pos(k, t[i]);
-      if (well_shaped(v[0], v[1], v[2], v[3])) continue;
+    for (SimplexIndex s : flattened) {
       const bool done = for_each_flip_of(k, s, [&](const Flip& f) {
         for (int a = 0; a < f.n_added; ++a) {
           const Simplex& u = f.added[a];
-          if (std::find(u.begin(), u.end(), c) == u.end()) continue;
-          Eigen::Vector3d w[4];
-          for (int i = 0; i < 4; ++i) w[i] = u[i] == c ? p : pos(k, u[i]);
-          if (!well_shaped(w[0], w[1], w[2], w[3])) return false;
+          if (std::find(u.begin(), u.end(), c) != u.end() && !shaped_with_c_at(u, p)) return false;
         }
         apply(k, f);
         return true;

@@ -6,8 +6,8 @@
 #include "topology3d/embryo3d.h"
 #include "topology3d/topology3d.h"
 
-#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -47,16 +47,15 @@ int main(int argc, char** argv) {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const topo3d::QualityStats q = topo3d::measure_quality(k);
     const mesh3d::CellSizes z = mesh3d::cell_sizes(k);
-    const int surface = z.surface;
-    const double r_surface = z.surface_radius, r_inner = z.interior_radius, r_min = z.smallest_radius;
-    const double fraction = double(surface) / double(k.cell_count());
+    const double fraction = double(z.surface) / double(k.cell_count());
     std::printf("%-9s %6d %6zu %6.0f%% %8.3f %8.3f %8.3f %9.1f %8d %7.2f\n", s.kind.c_str(), s.cells, k.cell_count(),
-                100 * fraction, r_surface, r_inner, r_min, q.min_dihedral_deg, q.max_valence, seconds);
+                100 * fraction, z.surface_radius, z.interior_radius, z.smallest_radius, q.min_dihedral_deg, q.max_valence, seconds);
     char row[512];
     std::snprintf(row, sizeof row,
                   "%s{\"shape\":\"%s\",\"asked\":%d,\"cells\":%zu,\"surface_fraction\":%.4f,\"radius_surface\":%.4f,"
                   "\"radius_interior\":%.4f,\"radius_min\":%.4f,\"min_dihedral_deg\":%.2f,\"max_valence\":%d,\"seconds\":%.3f}",
-                  i ? "," : "", s.kind.c_str(), s.cells, k.cell_count(), fraction, r_surface, r_inner, r_min,
+                  i ? "," : "", s.kind.c_str(), s.cells, k.cell_count(), fraction, z.surface_radius,
+                  z.interior_radius, z.smallest_radius,
                   q.min_dihedral_deg, q.max_valence, seconds);
     json += row;
   }

@@ -140,8 +140,11 @@ bool Simulation::stage_physics_3d() {
 // Tetrahedra physics turned over or flattened are first removed by bistellar flips
 // (topo3d::repair_inverted); if some remain, the flips are undone and the corners of the bad
 // tetrahedra get their positions from before the physics stage back (velocities zeroed), where
-// every tetrahedron was positive — a smaller step for those cells, never an invalid complex.
-// Then flips raise poor dihedral angles and bound the valence (topo3d::improve_quality).
+// every tetrahedron was positive — a smaller step for those cells, never an invalid complex —
+// and are smoothed (topo3d::smooth_cell): a sliver put back as it was would be pressed over
+// again by the next step's physics, and its corners would never move again. Then flips raise
+// poor dihedral angles and bound the valence, and the corners of tetrahedra still under 12
+// degrees are smoothed (topo3d::improve_quality).
 bool Simulation::stage_mesh_3d() {
   Complex& k = org_.complex;
   std::vector<SimplexIndex>& bad = bad_tets_;
@@ -185,6 +188,12 @@ bool Simulation::stage_mesh_3d() {
       }
     find_inverted();
   }
+  if (!restored_.empty()) {
+    std::sort(restored_.begin(), restored_.end());
+    restored_.erase(std::unique(restored_.begin(), restored_.end()), restored_.end());
+    for (int it = 0; it < 2; ++it)
+      for (CellIndex c : restored_) topo3d::smooth_cell(k, c, true);
+  }
   count_restores();
   if (!bad.empty())
     return fail("mesh", "a tetrahedron is inverted (signed volume " + std::to_string(k.signed_volume(bad[0])) +
@@ -192,6 +201,8 @@ bool Simulation::stage_mesh_3d() {
   topo3d::QualityOptions quality;
   quality.runner = pool_.get();
   quality.summary = false;  // the step only needs to know whether it flipped
+  quality.smooth_below_deg = 12;
+  quality.smooth_boundary = true;
   const topo3d::QualityStats q = topo3d::improve_quality(k, quality);
   if (q.flips > 0) topology_changed_ = true;
   return true;

@@ -210,6 +210,81 @@ bool plan_flip22(const Complex& k, CellIndex a, CellIndex b, Flip& out) {
   return all_well_shaped(k, out);
 }
 
+bool plan_edge_removal(const Complex& k, CellIndex a, CellIndex b, Flip& out, double max_boundary_deg) {
+  thread_local std::vector<CellIndex> ring;
+  thread_local std::vector<SimplexIndex> tets;
+  bool closed;
+  if (!edge_ring(k, a, b, ring, tets, closed)) return false;
+  const int m = int(ring.size());
+  if (m < 3 || m > kMaxEdgeRing) return false;
+  if (!closed) {
+    // The boundary faces (a, b, x0) and (a, b, x(m-1)) become (a, x0, x(m-1)) and (b, ...): only
+    // when their outward normals are within max_boundary_deg, and x0 x(m-1) is a new edge.
+    if (k.adjacent(ring[0], ring[m - 1])) return false;
+    if (max_boundary_deg < 180) {
+      const Eigen::Vector3d pa = pos(k, a), pb = pos(k, b), inner = pos(k, ring[1]);
+      auto outward = [&](CellIndex x) {
+        Eigen::Vector3d n = (pb - pa).cross(pos(k, x) - pa);
+        return Eigen::Vector3d(n.dot(inner - pa) > 0 ? -n : n);
+      };
+      const Eigen::Vector3d n0 = outward(ring[0]), n1 = outward(ring[m - 1]);
+      if (!(n0.dot(n1) > std::cos(max_boundary_deg * M_PI / 180) * n0.norm() * n1.norm())) return false;
+    }
+  }
+  if (closed && m == 3) {
+    SimplexIndex none[2];
+    if (detail::tets_with_face(k, ring[0], ring[1], ring[2], none) != 0) return false;  // face exists
+  }
+  constexpr double kInvalid = -3;  // below any min_normal_dot
+  // Diagonals (non-consecutive ring pairs) that are already edges elsewhere may not be used.
+  bool existing[kMaxEdgeRing][kMaxEdgeRing] = {};
+  for (int i = 0; i < m; ++i)
+    for (int j = i + 2; j < m; ++j)
+      if (!(i == 0 && j == m - 1)) existing[i][j] = k.adjacent(ring[i], ring[j]);
+  Eigen::Vector3d p[kMaxEdgeRing];
+  for (int i = 0; i < m; ++i) p[i] = pos(k, ring[i]);
+  const Eigen::Vector3d pa = pos(k, a), pb = pos(k, b);
+  // Quality of triangle (i, j, l), i < j < l: its tetrahedra with a and with b.
+  auto triangle = [&](int i, int j, int l) {
+    if (existing[i][j] || existing[j][l] || existing[i][l]) return kInvalid;
+    if (!well_shaped(p[i], p[l], p[j], pa) || !well_shaped(p[i], p[j], p[l], pb)) return kInvalid;
+    return std::min(min_normal_dot(p[i], p[l], p[j], pa), min_normal_dot(p[i], p[j], p[l], pb));
+  };
+  // best[i][j]: the best worst quality over triangulations of the sub-polygon i..j (j > i + 1),
+  // apex[i][j] the third corner of the triangle on its side (i, j).
+  double best[kMaxEdgeRing][kMaxEdgeRing];
+  int apex[kMaxEdgeRing][kMaxEdgeRing];
+  for (int i = 0; i + 1 < m; ++i) best[i][i + 1] = 2;  // a side: no triangle, no constraint
+  for (int len = 2; len < m; ++len)
+    for (int i = 0; i + len < m; ++i) {
+      const int j = i + len;
+      best[i][j] = kInvalid;
+      apex[i][j] = -1;
+      for (int l = i + 1; l < j; ++l) {
+        if (best[i][l] <= kInvalid || best[l][j] <= kInvalid) continue;
+        const double q = std::min({best[i][l], best[l][j], triangle(i, l, j)});
+        if (q > best[i][j]) best[i][j] = q, apex[i][j] = l;
+      }
+    }
+  if (!(best[0][m - 1] > kInvalid)) return false;
+  out = Flip{};
+  for (std::size_t i = 0; i < tets.size(); ++i) out.removed[i] = tets[i];
+  out.n_removed = int(tets.size());
+  int stack[2 * kMaxEdgeRing][2], top = 0;
+  stack[top][0] = 0, stack[top][1] = m - 1, ++top;
+  while (top > 0) {
+    --top;
+    const int i = stack[top][0], j = stack[top][1];
+    if (j < i + 2) continue;
+    const int l = apex[i][j];
+    out.added[out.n_added++] = {ring[i], ring[j], ring[l], a};
+    out.added[out.n_added++] = {ring[i], ring[l], ring[j], b};
+    stack[top][0] = i, stack[top][1] = l, ++top;
+    stack[top][0] = l, stack[top][1] = j, ++top;
+  }
+  return true;
+}
+
 void apply(Complex& k, const Flip& f) {
   for (int i = 0; i < f.n_removed; ++i) k.remove_simplex(f.removed[i]);
   for (int i = 0; i < f.n_added; ++i) k.add_simplex(f.added[i]);
@@ -248,7 +323,8 @@ namespace {
 
 constexpr int kEdges[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
 
-// Every flip that removes tetrahedron s: 2-3 on its faces, 3-2, 4-4 and 2-2 on its edges. Calls
+// Every flip that removes tetrahedron s: 2-3 on its faces, 3-2, 4-4, 2-2 and edge removal (rings
+// of 5 to kMaxEdgeRing) on its edges. Calls
 // visit(flip) for each valid one; stops when visit returns true.
 template <class Visit>
 bool for_each_flip_of(const Complex& k, SimplexIndex s, Visit&& visit) {
@@ -277,6 +353,7 @@ bool for_each_flip_of(const Complex& k, SimplexIndex s, Visit&& visit) {
       if (plan_flip44(k, a, b, r0, f) && visit(f)) return true;
       if (plan_flip44(k, a, b, r1, f) && visit(f)) return true;
     }
+    if (ring.size() >= 5 && plan_edge_removal(k, a, b, f, kMaxBoundaryFlipDeg) && visit(f)) return true;
   }
   return false;
 }
@@ -295,6 +372,91 @@ double flip_quality_added(const Complex& k, const Flip& f) {
     q = std::min(q, min_normal_dot(pos(k, t[0]), pos(k, t[1]), pos(k, t[2]), pos(k, t[3])));
   }
   return q;
+}
+
+}  // namespace
+
+namespace {
+
+// A bad tetrahedron s on the surface (one or two of its faces on the boundary) is removed, its
+// other faces becoming boundary: a cell physics pushed out through the surface joins it, a
+// ridge pushed in becomes a valley. Only when every new boundary face faces outward, judged by
+// the surface normal around s (its corners' other boundary faces, whose tetrahedra are
+// positive); with one boundary face F, also only when the cell opposite F lies outside it; and
+// when every link stays a sphere or disk (no cell dangles).
+bool remove_surface_tet(Complex& k, SimplexIndex s) {
+  const Simplex t = k.simplex(s);
+  bool boundary[4];
+  int boundary_faces = 0;
+  for (int skip = 0; skip < 4; ++skip) {
+    const Tri f = detail::opposite_face(t, t[skip]);
+    SimplexIndex ts[2];
+    boundary[skip] = detail::tets_with_face(k, f[0], f[1], f[2], ts) == 1;
+    boundary_faces += boundary[skip];
+  }
+  if (boundary_faces == 0 || boundary_faces > 2) return false;
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  for (CellIndex c : t) {
+    for (SimplexIndex u : k.incident(c)) {
+      if (u == s) continue;
+      const Simplex& w = k.simplex(u);
+      for (int skip = 0; skip < 4; ++skip) {
+        if (w[skip] == c) continue;
+        const Tri g = detail::opposite_face(w, w[skip]);
+        SimplexIndex ts[2];
+        if (detail::tets_with_face(k, g[0], g[1], g[2], ts) != 1) continue;
+        normal += (pos(k, g[1]) - pos(k, g[0])).cross(pos(k, g[2]) - pos(k, g[0]));
+      }
+    }
+  }
+  if (!(normal.squaredNorm() > 0)) return false;
+  if (boundary_faces == 1) {
+    const int skip = int(std::find(boundary, boundary + 4, true) - boundary);
+    const Tri f = detail::opposite_face(t, t[skip]);
+    const Eigen::Vector3d centre = (pos(k, f[0]) + pos(k, f[1]) + pos(k, f[2])) / 3.0;
+    if (!((pos(k, t[skip]) - centre).dot(normal) > 0)) return false;
+  }
+  // The new boundary faces, as the tetrahedra across them see them.
+  for (int skip = 0; skip < 4; ++skip) {
+    if (boundary[skip]) continue;
+    const Tri f = detail::opposite_face(t, t[skip]);
+    SimplexIndex ts[2];
+    if (detail::tets_with_face(k, f[0], f[1], f[2], ts) != 2) return false;
+    const Simplex& w = k.simplex(ts[0] == s ? ts[1] : ts[0]);
+    CellIndex apex = kNone;
+    for (CellIndex z : w)
+      if (z != f[0] && z != f[1] && z != f[2]) apex = z;
+    const Tri g = detail::opposite_face(w, apex);
+    const Eigen::Vector3d n = (pos(k, g[1]) - pos(k, g[0])).cross(pos(k, g[2]) - pos(k, g[0]));
+    if (!(n.dot(normal) > 0)) return false;
+  }
+  thread_local std::vector<SimplexIndex> removed;
+  thread_local std::vector<Simplex> added;
+  thread_local std::vector<CellIndex> check;
+  removed.assign(1, s);
+  added.clear();
+  check.assign(t.begin(), t.end());
+  if (!detail::transact(k, removed, added, check)) return false;
+  detail::heavy_validate(k, "remove a surface tetrahedron");
+  return true;
+}
+
+}  // namespace
+
+namespace {
+
+// An edge removal on a boundary edge of s whatever the surface's bend there (for a tetrahedron
+// physics turned over, which has bent the surface already).
+bool surface_flip_of(const Complex& k, SimplexIndex s, Flip& out) {
+  const Simplex t = k.simplex(s);
+  thread_local std::vector<CellIndex> ring;
+  thread_local std::vector<SimplexIndex> tets;
+  for (const auto& e : kEdges) {
+    bool closed;
+    if (!edge_ring(k, t[e[0]], t[e[1]], ring, tets, closed) || closed) continue;
+    if (plan_edge_removal(k, t[e[0]], t[e[1]], out, 180)) return true;
+  }
+  return false;
 }
 
 }  // namespace
@@ -322,7 +484,12 @@ int repair_inverted(Complex& k, int max_passes, ChunkRunner* runner) {
     for (SimplexIndex s : bad) {
       if (!k.simplex_alive(s) || detail::well_shaped(k, k.simplex(s))) continue;
       Flip chosen;
-      if (for_each_flip_of(k, s, [&](const Flip& f) { return chosen = f, true; })) apply(k, chosen);
+      if (for_each_flip_of(k, s, [&](const Flip& f) { return chosen = f, true; }))
+        apply(k, chosen);
+      else if (surface_flip_of(k, s, chosen))
+        apply(k, chosen);
+      else
+        remove_surface_tet(k, s);
     }
     collect();
   }
@@ -385,6 +552,8 @@ QualityStats improve_quality(Complex& k, const QualityOptions& o) {
     worst = std::min(worst, worsts[c]);
   }
   int remaining = int(poor.size());
+  thread_local std::vector<SimplexIndex> initial;
+  if (o.smooth_below_deg > 0) initial = poor;
   for (int pass = 0; pass < o.max_passes && (pass == 0 || !poor.empty()); ++pass) {
     fresh.clear();
     for (SimplexIndex s : poor) {
@@ -419,6 +588,18 @@ QualityStats improve_quality(Complex& k, const QualityOptions& o) {
     for (SimplexIndex s : fresh)
       if (k.simplex_alive(s) && min_normal_dot(k, s) < poor_dot) poor.push_back(s);
   }
+  if (o.smooth_below_deg > 0) {
+    const double smooth_dot = -std::cos(o.smooth_below_deg * M_PI / 180);
+    thread_local std::vector<CellIndex> corners;
+    corners.clear();
+    for (const auto* list : {&initial, &poor})
+      for (SimplexIndex s : *list)
+        if (k.simplex_alive(s) && min_normal_dot(k, s) < smooth_dot)
+          for (CellIndex c : k.simplex(s)) corners.push_back(c);
+    std::sort(corners.begin(), corners.end());
+    corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
+    for (CellIndex c : corners) st.smoothed += smooth_cell(k, c, o.smooth_boundary);
+  }
   // Final summary: one more scan (dot products only).
   if (st.flips > 0 && o.summary) {
     worst = 1;
@@ -437,37 +618,52 @@ QualityStats improve_quality(Complex& k, const QualityOptions& o) {
   return st;
 }
 
-int smooth(Complex& k, int iterations) {
-  int moved = 0;
-  for (int it = 0; it < iterations; ++it) {
-    for (CellIndex c = 0; c < k.cell_slots(); ++c) {
-      if (!k.alive(c) || k.incident(c).empty() || k.link_shape_3d(c) != Complex::LinkShape::Sphere) continue;
-      auto star_quality = [&](const Eigen::Vector3d& p) {
-        double q = M_PI;
-        for (SimplexIndex s : k.incident(c)) {
-          const Simplex& t = k.simplex(s);
-          Eigen::Vector3d v[4];
-          for (int i = 0; i < 4; ++i) v[i] = t[i] == c ? p : pos(k, t[i]);
-          q = std::min(q, min_dihedral(v[0], v[1], v[2], v[3]));
-        }
-        return q;
-      };
-      const Eigen::Vector3d p0 = pos(k, c);
-      Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-      auto nbrs = k.neighbours(c);
-      for (CellIndex n : nbrs) centre += pos(k, n);
-      centre /= double(nbrs.size());
-      const double q0 = star_quality(p0);
-      for (double f : {1.0, 0.5}) {
-        Eigen::Vector3d p = p0 + f * (centre - p0);
-        if (star_quality(p) > q0 + 1e-9) {
-          Eigen::Map<Eigen::Vector3d>(k.position_data(c)) = p;
-          ++moved;
-          break;
-        }
-      }
+bool smooth_cell(Complex& k, CellIndex c, bool boundary) {
+  if (!k.alive(c) || k.incident(c).empty()) return false;
+  const Complex::LinkShape shape = k.link_shape_3d(c);
+  if (shape != Complex::LinkShape::Sphere && !(boundary && shape == Complex::LinkShape::Disk)) return false;
+  auto star_quality = [&](const Eigen::Vector3d& p) {
+    double q = M_PI;
+    for (SimplexIndex s : k.incident(c)) {
+      const Simplex& t = k.simplex(s);
+      Eigen::Vector3d v[4];
+      for (int i = 0; i < 4; ++i) v[i] = t[i] == c ? p : pos(k, t[i]);
+      q = std::min(q, min_dihedral(v[0], v[1], v[2], v[3]));
+    }
+    return q;
+  };
+  const Eigen::Vector3d p0 = pos(k, c);
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  auto nbrs = k.neighbours(c);
+  if (shape == Complex::LinkShape::Sphere) {
+    for (CellIndex n : nbrs) centre += pos(k, n);
+    centre /= double(nbrs.size());
+  } else {
+    // On the boundary: towards the centre of the boundary neighbours, in the tangent plane (the
+    // surface keeps its shape to first order).
+    int m = 0;
+    for (CellIndex n : nbrs)
+      if (on_boundary(k, n)) centre += pos(k, n), ++m;
+    if (m < 3) return false;
+    centre /= double(m);
+    const Eigen::Vector3d normal = boundary_normal(k, c);
+    centre -= normal * normal.dot(centre - p0);
+  }
+  const double q0 = star_quality(p0);
+  for (double f : {1.0, 0.5}) {
+    Eigen::Vector3d p = p0 + f * (centre - p0);
+    if (star_quality(p) > q0 + 1e-9) {
+      Eigen::Map<Eigen::Vector3d>(k.position_data(c)) = p;
+      return true;
     }
   }
+  return false;
+}
+
+int smooth(Complex& k, int iterations) {
+  int moved = 0;
+  for (int it = 0; it < iterations; ++it)
+    for (CellIndex c = 0; c < k.cell_slots(); ++c) moved += smooth_cell(k, c, false);
   return moved;
 }
 

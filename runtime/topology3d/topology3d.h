@@ -28,10 +28,13 @@ double min_dihedral(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Ei
 double min_dihedral(const Complex& k, SimplexIndex s);
 
 // --- bistellar flips ---
+// The largest ring an edge removal takes (plan_edge_removal): it removes that many tetrahedra
+// and adds up to 2 (ring − 2).
+inline constexpr int kMaxEdgeRing = 10;
 // A planned flip: the tetrahedra it removes and the ones it adds (positively oriented).
 struct Flip {
-  std::array<SimplexIndex, 4> removed{};
-  std::array<Simplex, 4> added{};
+  std::array<SimplexIndex, kMaxEdgeRing> removed{};
+  std::array<Simplex, 2 * (kMaxEdgeRing - 2)> added{};
   int n_removed = 0, n_added = 0;
 };
 // 2-3: the interior face (a,b,c), shared by tetrahedra with apexes d and e, becomes the three
@@ -51,6 +54,19 @@ bool plan_flip44(const Complex& k, CellIndex a, CellIndex b, CellIndex x, Flip& 
 // its shape. Refused when x0x2 is already an edge or a result is not well shaped.
 inline constexpr double kMaxBoundaryFlipDeg = 10.0;
 bool plan_flip22(const Complex& k, CellIndex a, CellIndex b, Flip& out);
+// Edge removal (Shewchuk 2002, "Two discrete optimization algorithms for the topological
+// improvement of tetrahedral meshes"): the interior edge ab with a ring x0..x(m-1) of m tetrahedra
+// (3 <= m <= kMaxEdgeRing) is replaced by a triangulation T of the ring polygon, each triangle t
+// of T giving the tetrahedra (t, a) and (t, b): m tetrahedra become 2(m − 2), the 3-2 and 4-4
+// flips being m = 3 and 4. Of the triangulations whose new tetrahedra are all well shaped and
+// whose diagonals are not already edges, the one whose worst tetrahedron has the largest
+// smallest dihedral angle (Klincsek's dynamic programme over the polygon, O(m³)). Refused when
+// there is none.
+// A boundary edge ab (its ring a path x0..x(m-1), m − 1 tetrahedra) is removed the same way,
+// the polygon closed by the new edge x0 x(m-1); the boundary faces (a, b, x0) and (a, b, x(m-1))
+// become (a, x0, x(m-1)) and (b, x0, x(m-1)), so only when their outward normals are within
+// max_boundary_deg (the 2-2 flip is m = 3).
+bool plan_edge_removal(const Complex& k, CellIndex a, CellIndex b, Flip& out, double max_boundary_deg = kMaxBoundaryFlipDeg);
 void apply(Complex& k, const Flip& f);
 bool flip23(Complex& k, CellIndex a, CellIndex b, CellIndex c);
 bool flip32(Complex& k, CellIndex a, CellIndex b);
@@ -114,8 +130,12 @@ bool on_boundary(const Complex& k, CellIndex c);
 // (0 if none; flips already done remain, each leaving a valid complex).
 double move(Complex& k, CellIndex c, const Eigen::Vector3d& dir, double distance);
 // Removes flattened or inverted tetrahedra (signed volume not well shaped) by flips whose new
-// tetrahedra are well shaped (3-2 on their edges, 2-3 on their faces, 4-4). Returns the number
-// of such tetrahedra left (the caller then restores positions, as the 2D mesh stage does).
+// tetrahedra are well shaped (3-2 on their edges, 2-3 on their faces, 4-4, edge removal); on the
+// surface, failing those, by an edge removal of one of their boundary edges whatever the bend
+// there, else by removing the tetrahedron itself when one or two of its faces are on the
+// boundary, each new boundary face faces outward and, with one boundary face, the cell opposite
+// it has been pushed out through it (it joins the surface). Returns the number of such
+// tetrahedra left (the caller then restores positions, as the 2D mesh stage does).
 // The scans of every tetrahedron run in fixed chunks on `runner` (the same flips for any count).
 int repair_inverted(Complex& k, int max_passes = 3, ChunkRunner* runner = nullptr);
 
@@ -140,6 +160,10 @@ struct QualityOptions {
   // false: skip the closing summary (another scan of every tetrahedron and cell); the returned
   // below_threshold and min_dihedral_deg are then those before the flips, max_valence 0.
   bool summary = true;
+  // Above 0: afterwards, the corners of tetrahedra still below this smallest dihedral angle that
+  // the flips could not improve are smoothed (smooth_cell, boundary cells along the surface).
+  double smooth_below_deg = 0;
+  bool smooth_boundary = false;
 };
 struct QualityStats {
   int flips = 0;
@@ -147,6 +171,7 @@ struct QualityStats {
   int below_threshold = 0;  // tetrahedra still below min_dihedral_deg afterwards
   double min_dihedral_deg = 0;
   int max_valence = 0;
+  int smoothed = 0;  // cells moved by smooth_below_deg
 };
 // Deterministic sweeps in slot order: of the flips (2-3, 3-2, 4-4, and 2-2 on flat boundary)
 // that remove a poor tetrahedron, the one that most raises the smallest dihedral angle among the
@@ -159,6 +184,9 @@ QualityStats improve_quality(Complex& k, const QualityOptions& o = {});
 // when that raises the smallest dihedral angle of its star: removes slivers flips cannot.
 // Returns the cells moved.
 int smooth(Complex& k, int iterations = 1);
+// One cell of smooth(): true if it moved. With `boundary`, a boundary cell too, towards the
+// centre of its boundary neighbours projected on its tangent plane.
+bool smooth_cell(Complex& k, CellIndex c, bool boundary = false);
 // Quality summary without changing anything.
 QualityStats measure_quality(const Complex& k, double threshold_deg = 18.0);
 

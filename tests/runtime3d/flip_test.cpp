@@ -5,7 +5,10 @@
 #include "topology3d/embryo3d.h"
 #include "topology3d/topology3d.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 using namespace sds;
@@ -170,4 +173,120 @@ TEST_CASE("quality maintenance brings crowded cells down by 3-2 flips", "[runtim
   INFO("cells above valence " << limit << ": " << before << " -> " << crowded(limit) << ", flips " << q.flips);
   CHECK(crowded(limit) < before);
   CHECK(q.min_dihedral_deg > 0);
+}
+
+namespace {
+
+// The edge a = 0 (0, 0, 1), b = 1 (0, 0, -1) with a ring of m cells around it in the plane z = 0
+// (on the unit circle, each lifted by lift(i)): m tetrahedra. half: a half circle, the edge on
+// the boundary (m − 1 tetrahedra), the last ring cell at angle end_deg.
+Complex edge_star(int m, bool half = false, double end_deg = 180, double (*lift)(int) = nullptr) {
+  Complex k(3);
+  add(k, 0, 0, 1);
+  add(k, 0, 0, -1);
+  for (int i = 0; i < m; ++i) {
+    const double t = half ? end_deg * M_PI / 180 * i / (m - 1) : 2 * M_PI * i / m;
+    add(k, std::cos(t), std::sin(t), lift ? lift(i) : 0.0);
+  }
+  for (int i = 0; i < (half ? m - 1 : m); ++i) add_tet(k, 0, 1, CellIndex(2 + i), CellIndex(2 + (i + 1) % m));
+  return k;
+}
+
+double total_volume(const Complex& k) {
+  double v = 0;
+  for (SimplexIndex s : k.simplices()) v += k.signed_volume(s);
+  return v;
+}
+
+double worst_dihedral(const Complex& k) {
+  double q = M_PI;
+  for (SimplexIndex s : k.simplices()) q = std::min(q, topo3d::min_dihedral(k, s));
+  return q;
+}
+
+}  // namespace
+
+TEST_CASE("edge removal replaces the m tetrahedra around an edge by the best 2(m - 2)", "[runtime3d][flip]") {
+  for (int m = 3; m <= topo3d::kMaxEdgeRing; ++m) {
+    INFO("ring of " << m);
+    Complex k = edge_star(m, false, 180, [](int i) { return 0.05 * ((i * 7) % 3 - 1); });
+    REQUIRE_VALID(k);
+    const double volume = total_volume(k);
+    topo3d::Flip f;
+    REQUIRE(topo3d::plan_edge_removal(k, 0, 1, f));
+    CHECK(f.n_removed == m);
+    CHECK(f.n_added == 2 * (m - 2));
+    // No fan (all triangles at one ring cell) has a better worst tetrahedron than the plan.
+    double planned = M_PI;
+    for (int i = 0; i < f.n_added; ++i) {
+      const Simplex& t = f.added[i];
+      planned = std::min(planned, topo3d::min_dihedral(k.pos3(t[0]), k.pos3(t[1]), k.pos3(t[2]), k.pos3(t[3])));
+    }
+    for (int apex = 0; apex < m; ++apex) {
+      double fan = M_PI;
+      for (int j = 1; j + 1 < m; ++j) {
+        const CellIndex x = CellIndex(2 + apex), y = CellIndex(2 + (apex + j) % m), z = CellIndex(2 + (apex + j + 1) % m);
+        for (CellIndex tip : {CellIndex(0), CellIndex(1)}) {
+          Eigen::Vector3d p[4] = {k.pos3(x), k.pos3(y), k.pos3(z), k.pos3(tip)};
+          if ((p[1] - p[0]).cross(p[2] - p[0]).dot(p[3] - p[0]) < 0) std::swap(p[1], p[2]);
+          fan = std::min(fan, topo3d::min_dihedral(p[0], p[1], p[2], p[3]));
+        }
+      }
+      CHECK(planned >= fan - 1e-12);
+    }
+    topo3d::apply(k, f);
+    REQUIRE_VALID(k);
+    CHECK(!k.adjacent(0, 1));
+    CHECK(k.simplex_count() == std::size_t(2 * (m - 2)));
+    CHECK(total_volume(k) == Approx(volume).epsilon(1e-12));  // the same polyhedron
+  }
+  SECTION("refused on a ring too long, and when no triangulation is well shaped") {
+    Complex big = edge_star(topo3d::kMaxEdgeRing + 1);
+    topo3d::Flip f;
+    CHECK(!topo3d::plan_edge_removal(big, 0, 1, f));
+    // The ring folded over a's and b's heights: every ring triangle has a or b on its wrong side.
+    Complex folded = edge_star(6, false, 180, [](int i) { return i % 2 ? 2.0 : -2.0; });
+    REQUIRE_VALID(folded);
+    CHECK(!topo3d::plan_edge_removal(folded, 0, 1, f));
+  }
+}
+
+TEST_CASE("edge removal on the boundary: where the surface is flat, or anywhere when asked", "[runtime3d][flip]") {
+  for (int m = 3; m <= 6; ++m) {
+    INFO("ring path of " << m);
+    Complex flat = edge_star(m, true, 180);
+    REQUIRE_VALID(flat);
+    const double volume = total_volume(flat);
+    topo3d::Flip f;
+    REQUIRE(topo3d::plan_edge_removal(flat, 0, 1, f));
+    CHECK(f.n_removed == m - 1);
+    CHECK(f.n_added == 2 * (m - 2));
+    topo3d::apply(flat, f);
+    REQUIRE_VALID(flat);
+    CHECK(!flat.adjacent(0, 1));
+    CHECK(flat.adjacent(2, CellIndex(2 + m - 1)));
+    CHECK(total_volume(flat) == Approx(volume).epsilon(1e-12));
+    // Bent 30 degrees: refused by default, done when any bend is allowed.
+    Complex bent = edge_star(m, true, 150);
+    REQUIRE_VALID(bent);
+    CHECK(!topo3d::plan_edge_removal(bent, 0, 1, f));
+    REQUIRE(topo3d::plan_edge_removal(bent, 0, 1, f, 180));
+    topo3d::apply(bent, f);
+    REQUIRE_VALID(bent);
+    CHECK(!bent.adjacent(0, 1));
+  }
+}
+
+TEST_CASE("repair_inverted lets a cell pushed out through the surface join it", "[runtime3d][flip]") {
+  // The octahedron's centre pushed through its face (1, 2, 5): that tetrahedron turns over, no
+  // flip has well-shaped results, and removing it makes the centre a boundary cell.
+  Complex k = octahedron_star();
+  k.pos3(0) = Eigen::Vector3d(0.4, 0.4, 0.4);
+  int inverted = 0;
+  for (SimplexIndex s : k.simplices()) inverted += !(k.signed_volume(s) > 0);
+  REQUIRE(inverted == 1);
+  CHECK(topo3d::repair_inverted(k) == 0);
+  REQUIRE_VALID(k);
+  CHECK(topo3d::on_boundary(k, 0));
+  CHECK(k.simplex_count() == 7);
 }

@@ -244,3 +244,61 @@ TEST_CASE("3D: cells that physics moves where flips cannot keep the mesh valid a
   CHECK(calm.cells == 0);
   CHECK(calm.first_step == -1);
 }
+
+TEST_CASE("3D: a crowded growth zone keeps its mesh and pushes the tip out", "[sim3d][mesh]") {
+  // The distal zone of a sphere grows and divides along x (no signalling): the daughters crowd
+  // it, physics presses slivers flat and over, and the mesh stage has to keep up. When the
+  // corners of such slivers were only put back, they were put back every step and never moved
+  // again: 22878 positions in 265 of 300 steps, an edge crushed to 0.006 of its rest length, 143
+  // tetrahedra under 5 degrees, a cell of 46 neighbours, the tip at x = 4.2. With edge removal,
+  // surface repairs and smoothing: 205 positions in 26 steps, 0.42, none, 22 and 4.9.
+  GenomeSpec g;
+  g.dimensions = 3;
+  g.dt = 0.02;
+  g.spring = 12;
+  g.volume = 6;
+  g.damping = 0.6;
+  g.genes = {"grow", "divide"};
+  g.kernel = [](const SdsCells* c, const SdsGlobals*, const SdsOutputs* o, int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i) {
+      const bool zone = c->x[i] > 1.5 && c->y[i] * c->y[i] + c->z[i] * c->z[i] < 1.5 && c->generation[i] < 5;
+      const bool grow = zone && c->radius[i] < 0.5, divide = zone && c->radius[i] > 0.45 && c->age[i] > 0.5;
+      o->gene_activity[0][i] = grow;
+      o->gene_activity[1][i] = divide;
+      o->growth[i] = grow ? 0.1 : 0.0;
+      o->move_x[i] = o->move_y[i] = o->move_z[i] = 0;
+      o->divide[i] = divide;
+      o->divide_x[i] = 1;
+      o->divide_y[i] = o->divide_z[i] = 0;
+      o->die[i] = 0;
+      o->become[i] = -1;
+    }
+  };
+  Organism o(mesh3d::sphere(2.5, 300));
+  o.resize(0, 0, 2);
+  for (CellIndex c : o.complex.cells()) o.mass[c] = cell_mass(3, o.complex.radius(c));
+  Simulation sim(g, std::move(o), 1);
+  for (int s = 0; s < 300; ++s) REQUIRE(sim.step());
+  const Complex& k = sim.organism().complex;
+  REQUIRE(k.validate().empty());
+  const Simulation::PositionRestores r = sim.position_restores();
+  INFO("positions put back " << r.cells << " in " << r.steps << " steps");
+  CHECK(r.steps < 100);
+  CHECK(r.cells < 1500);
+  double tip = -1e9, worst_ratio = 1e9;
+  for (CellIndex c : k.cells()) {
+    tip = std::max(tip, k.position_data(c)[0]);
+    for (CellIndex n : k.neighbours(c)) {
+      const double l = (Eigen::Vector3d(k.position_data(c)) - Eigen::Vector3d(k.position_data(n))).norm();
+      worst_ratio = std::min(worst_ratio, l / (k.radius(c) + k.radius(n)));
+    }
+  }
+  const topo3d::QualityStats q = topo3d::measure_quality(k, 5.0);
+  INFO("cells " << k.cell_count() << ", tip at x = " << tip << ", shortest edge over rest " << worst_ratio
+                << ", tetrahedra under 5 degrees " << q.below_threshold << ", valence " << q.max_valence);
+  CHECK(k.cell_count() > 400);
+  CHECK(tip > 4.6);
+  CHECK(worst_ratio > 0.15);
+  CHECK(q.below_threshold <= 3);
+  CHECK(q.max_valence <= 30);
+}

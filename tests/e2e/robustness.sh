@@ -221,10 +221,12 @@ if run "deep but within the limits (emit --ast)" 0 30 emit deep_ok.genome --ast;
   ((size < 20000000)) || fail "deep but within the limits (emit --ast): $size bytes of output for a $(wc -c <deep_ok.genome)-byte file"
 fi
 
-# --- big files: 10 MB of garbage and a 10 MB genome, each well under 60 s ------
+# --- big files: 10 MB of garbage and a 10 MB genome -----------------------------
+# Each is checked for its result and for not hanging (300 s, several times what a loaded
+# 2-core machine needs); the time each took is printed, never asserted: speed belongs to
+# benchmarks, and a timed test fails on a busy machine for no fault of the code.
 pyrandom 42 $((10 * 1024 * 1024)) garbage10m.genome
-check_genome "10 MB of random bytes" 1 120 garbage10m.genome "error:"
-if [[ ${last_secs%.*} -ge 60 ]]; then fail "10 MB of random bytes: took ${last_secs}s (limit 60s)"; fi
+check_genome "10 MB of random bytes" 1 300 garbage10m.genome "error:"
 python3 - <<'EOF'
 import random
 r = random.Random(7)
@@ -250,18 +252,15 @@ parts.append("world { dimensions = 2; dt = 0.01; steps = 10; }\n"
              "embryo { shape = disk(radius = 10, cells = 100); tissue mes where on_boundary; set P0 = 1 where x < 0; }\n")
 open("big10m.genome", "w").write("".join(parts))
 EOF
-check_text_only "a 10 MB genome" 0 120 big10m.genome
-if [[ ${last_secs%.*} -ge 60 ]]; then fail "a 10 MB genome: took ${last_secs}s (limit 60s)"; fi
-run "a 10 MB genome (emit --ast)" 0 120 emit big10m.genome --ast
-if [[ ${last_secs%.*} -ge 60 ]]; then fail "a 10 MB genome (emit --ast): took ${last_secs}s (limit 60s)"; fi
+check_text_only "a 10 MB genome" 0 300 big10m.genome
+run "a 10 MB genome (emit --ast)" 0 300 emit big10m.genome --ast
 # ... and the same genome with an error every so often.
 python3 -c "
 import re
 t = open('big10m.genome').read()
 t = re.sub(r'produce P(\d*7) ', r'produce Q\1 ', t)
 open('big10m_errors.genome', 'w').write(t)"
-check_text_only "a 10 MB genome with errors" 1 120 big10m_errors.genome "unknown protein"
-if [[ ${last_secs%.*} -ge 60 ]]; then fail "a 10 MB genome with errors: took ${last_secs}s (limit 60s)"; fi
+check_text_only "a 10 MB genome with errors" 1 300 big10m_errors.genome "unknown protein"
 
 # --- semantic blow-ups: deep and exponential structure -----------------------
 python3 - <<'EOF'

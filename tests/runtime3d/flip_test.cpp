@@ -1,4 +1,4 @@
-// Bistellar flips 2-3, 3-2, 4-4: results valid and positively oriented, inverses of each other,
+// Bistellar flips 2-3, 3-2, 4-4, 2-2 and edge removal: results valid and positively oriented, inverses of each other,
 // and refused when they would duplicate an edge or face or make a bad tetrahedron.
 #include "helpers.h"
 

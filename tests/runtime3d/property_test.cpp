@@ -33,8 +33,9 @@ struct Rng {
   }
 };
 
-enum Op { kDivide, kDivideFree, kKill, kMove, kFlip, kOps };
-const char* kOpNames[kOps] = {"divide", "divide (least resistance)", "kill", "move", "flip"};
+enum Op { kDivide, kDivideFree, kKill, kMove, kFlip, kEdgeRemoval, kPush, kOps };
+const char* kOpNames[kOps] = {"divide", "divide (least resistance)", "kill", "move", "flip", "edge removal",
+                              "push and repair"};
 
 struct Tally {
   long tried[kOps] = {}, done[kOps] = {}, boundary_divisions = 0, internal_divisions = 0, boundary_tried = 0;
@@ -60,7 +61,8 @@ Complex run(Complex k, std::uint64_t seed, long ops, Tally& t) {
   std::vector<CellIndex> touched;
   for (long i = 0; i < ops; ++i) {
     double r = rng.uniform();
-    Op op = r < 0.40 ? kDivide : r < 0.45 ? kDivideFree : r < 0.72 ? kKill : r < 0.82 ? kMove : kFlip;
+    Op op = r < 0.40 ? kDivide : r < 0.45 ? kDivideFree : r < 0.70 ? kKill : r < 0.78 ? kMove : r < 0.88 ? kFlip
+          : r < 0.94 ? kEdgeRemoval : kPush;
     if (k.cell_count() > 1500 && (op == kDivide || op == kDivideFree)) op = kKill;
     if (k.cell_count() < 120 && op == kKill) op = kDivide;
     CellIndex c = random_cell(k, rng);
@@ -109,6 +111,53 @@ Complex run(Complex k, std::uint64_t seed, long ops, Tally& t) {
         }
         break;
       }
+      case kEdgeRemoval: {
+        // A random edge of a random tetrahedron of c; on the boundary, whatever the bend half the time.
+        const Simplex tet = k.simplex(k.incident(c)[rng.below(k.incident(c).size())]);
+        const std::size_t a = rng.below(4), b = (a + 1 + rng.below(3)) % 4;
+        std::vector<CellIndex> ring;
+        std::vector<SimplexIndex> tets;
+        bool closed;
+        topo3d::edge_ring(k, tet[a], tet[b], ring, tets, closed);
+        touched = ring;
+        touched.push_back(tet[a]);
+        touched.push_back(tet[b]);
+        topo3d::Flip f;
+        ok = topo3d::plan_edge_removal(k, tet[a], tet[b], f, rng.uniform() < 0.5 ? 180.0 : topo3d::kMaxBoundaryFlipDeg);
+        if (ok) topo3d::apply(k, f);
+        break;
+      }
+      case kPush: {
+        // What the mesh stage meets after physics: a cell displaced (up to 1.2 radii) so that
+        // tetrahedra of its star turn over, repaired by flips and surface repairs, else put back
+        // as it was and smoothed.
+        const Complex before = k;
+        const Eigen::Vector3d p0 = k.pos3(c);
+        k.pos3(c) = p0 + (0.3 + 0.9 * rng.uniform()) * k.radius(c) * rng.direction();
+        bool inverted = false;
+        for (SimplexIndex s : k.incident(c)) inverted |= !(k.signed_volume(s) > 0);
+        if (!inverted) {
+          k.pos3(c) = p0;
+          break;
+        }
+        ok = topo3d::repair_inverted(k) == 0;
+        if (!ok) {
+          k = before;
+          topo3d::smooth_cell(k, c, true);
+        }
+        // The repairs change only the stars of the pushed cell's neighbourhood.
+        for (CellIndex x : before.neighbours(c))
+          if (k.alive(x)) {
+            touched.push_back(x);
+            for (CellIndex y : k.neighbours(x)) touched.push_back(y);
+          }
+        touched.push_back(c);
+        std::sort(touched.begin(), touched.end());
+        touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+        for (CellIndex x : touched)
+          for (SimplexIndex s : k.incident(x)) REQUIRE(k.signed_volume(s) > 0);
+        break;
+      }
       case kOps: break;
     }
     if (ok) ++t.done[op];
@@ -146,6 +195,8 @@ TEST_CASE("10^5 random 3D operations keep every invariant", "[runtime3d][propert
   CHECK(t.done[kKill] > 0.75 * t.tried[kKill]);
   CHECK(t.done[kMove] > 0.5 * t.tried[kMove]);
   CHECK(t.done[kFlip] > 0.05 * t.tried[kFlip]);
+  CHECK(t.done[kEdgeRemoval] > 0.02 * t.tried[kEdgeRemoval]);
+  CHECK(t.done[kPush] > 0.1 * t.tried[kPush]);
   CHECK(t.boundary_divisions > 1000);
 }
 

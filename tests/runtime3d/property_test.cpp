@@ -1,7 +1,8 @@
 // Property test (issue 5): 10^5 random 3D operations — divisions in random directions (internal
 // and on the boundary), divisions without a direction, deaths, moves, flips, edge removals,
-// pushes repaired as after physics, and quality passes — on random embryos, with validate_star() after every operation, validate() every 1000
-// operations and at the end of each embryo's run.
+// pushes repaired as after physics, and quality passes — on random embryos, with
+// validate_star() after every operation, validate() every 1000 operations and at the end of
+// each embryo's run.
 #include "helpers.h"
 
 #include "topology3d/embryo3d.h"

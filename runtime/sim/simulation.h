@@ -101,6 +101,8 @@ class Simulation {
   diffusion::Diffuser& diffuser() { return diffuser_; }
   // Physics sub-steps summed over the steps (the stiffness bound decides how many).
   int64_t physics_substeps() const { return physics_substeps_; }
+  // Rebuilds of the step's compact connectivity (after divisions, deaths or mesh flips).
+  int64_t connectivity_rebuilds() const { return static_cast<int64_t>(adjacency_version_ + adjacency3_version_); }
   // 2D physics stages that started from the forces the last one ended with (nothing changed).
   int64_t physics_carried() const { return physics_carried_; }
   // Actions done and refused, summed over the steps. A division or death is refused when the

@@ -43,9 +43,9 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::printf("threads: %d; embryo: TetGen sphere, spacing ~1; times exclude the first step\n", threads);
-  std::printf("%-24s %8s %8s %6s %12s %9s %9s %8s %8s %8s %8s %8s %8s %8s %8s\n", "genome", "cells", "final", "steps",
+  std::printf("%-24s %8s %8s %6s %12s %9s %9s %8s %8s %8s %8s %8s %8s %8s %8s %8s\n", "genome", "cells", "final", "steps",
               "cell-steps/s", "ns/cell", "cpu ns", "kernel%", "protein%", "growth%", "action%", "physic%", "mesh%", "it/solve",
-              "substep");
+              "substep", "rebuilds");
   std::string json = "{\"bench\":\"step3d\",\"threads\":" + std::to_string(threads) + ",\"results\":[";
   bool first = true;
   int failures = 0;
@@ -88,7 +88,7 @@ int main(int argc, char** argv) {
       }
       const StageTimes before = sim.times();
       const Simulation::DiffusionStats diff0 = sim.diffusion_stats();
-      const int64_t substeps0 = sim.physics_substeps();
+      const int64_t substeps0 = sim.physics_substeps(), rebuilds0 = sim.connectivity_rebuilds();
       int64_t steps = 0, cell_steps = 0;
       const auto t0 = Clock::now();
       const double cpu0 = bench::cpu_seconds();
@@ -115,20 +115,21 @@ int main(int argc, char** argv) {
       const int64_t solves = diff1.solves - diff0.solves;
       const double it = solves ? static_cast<double>(diff1.iterations - diff0.iterations) / static_cast<double>(solves) : 0;
       const double substeps = static_cast<double>(sim.physics_substeps() - substeps0) / static_cast<double>(steps);
+      const double rebuilds = static_cast<double>(sim.connectivity_rebuilds() - rebuilds0) / static_cast<double>(steps);
       const size_t final_cells = view.organism().complex.cell_count();
-      std::printf("%-24s %8lld %8zu %6lld %12.4g %9.0f %9.0f %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %8.1f %8.1f\n",
+      std::printf("%-24s %8lld %8zu %6lld %12.4g %9.0f %9.0f %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %8.1f %8.1f %8.2f\n",
                   c.name, static_cast<long long>(cells0), final_cells, static_cast<long long>(steps), rate, 1e9 / rate,
                   1e9 * cpu / static_cast<double>(cell_steps), 100 * stage[0] / sum, 100 * stage[1] / sum, 100 * stage[2] / sum, 100 * stage[3] / sum,
-                  100 * stage[4] / sum, 100 * stage[5] / sum, it, substeps);
+                  100 * stage[4] / sum, 100 * stage[5] / sum, it, substeps, rebuilds);
       std::fflush(stdout);
       char buf[800];
       std::snprintf(buf, sizeof buf,
                     "%s{\"genome\":\"%s\",\"cells\":%lld,\"final_cells\":%zu,\"steps\":%lld,\"cell_steps_per_s\":%.6g,"
                     "\"ns_per_cell_step\":%.4g,\"cpu_ns_per_cell_step\":%.4g,\"embryo_seconds\":%.3g,\"stage_seconds\":{\"kernel\":%.4g,"
                     "\"proteins\":%.4g,\"growth\":%.4g,\"actions\":%.4g,\"physics\":%.4g,\"mesh\":%.4g},"
-                    "\"diffusion_iterations_per_solve\":%.3g,\"physics_substeps_per_step\":%.3g}",
+                    "\"diffusion_iterations_per_solve\":%.3g,\"physics_substeps_per_step\":%.3g,\"rebuilds_per_step\":%.3g}",
                     first ? "" : ",", c.name, static_cast<long long>(cells0), final_cells, static_cast<long long>(steps),
-                    rate, 1e9 / rate, 1e9 * cpu / static_cast<double>(cell_steps), embryo_s, stage[0], stage[1], stage[2], stage[3], stage[4], stage[5], it, substeps);
+                    rate, 1e9 / rate, 1e9 * cpu / static_cast<double>(cell_steps), embryo_s, stage[0], stage[1], stage[2], stage[3], stage[4], stage[5], it, substeps, rebuilds);
       json += buf;
       first = false;
     }

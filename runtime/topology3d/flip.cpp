@@ -222,12 +222,13 @@ bool plan_edge_removal(const Complex& k, CellIndex a, CellIndex b, Flip& out, do
     // when their outward normals are within max_boundary_deg, and x0 x(m-1) is a new edge.
     if (k.adjacent(ring[0], ring[m - 1])) return false;
     if (max_boundary_deg < 180) {
-      const Eigen::Vector3d pa = pos(k, a), pb = pos(k, b), inner = pos(k, ring[1]);
-      auto outward = [&](CellIndex x) {
+      const Eigen::Vector3d pa = pos(k, a), pb = pos(k, b);
+      // Face (a, b, x) points away from the other ring cell of its tetrahedron.
+      auto outward = [&](CellIndex x, CellIndex inner) {
         Eigen::Vector3d n = (pb - pa).cross(pos(k, x) - pa);
-        return Eigen::Vector3d(n.dot(inner - pa) > 0 ? -n : n);
+        return Eigen::Vector3d(n.dot(pos(k, inner) - pa) > 0 ? -n : n);
       };
-      const Eigen::Vector3d n0 = outward(ring[0]), n1 = outward(ring[m - 1]);
+      const Eigen::Vector3d n0 = outward(ring[0], ring[1]), n1 = outward(ring[m - 1], ring[m - 2]);
       if (!(n0.dot(n1) > std::cos(max_boundary_deg * M_PI / 180) * n0.norm() * n1.norm())) return false;
     }
   }

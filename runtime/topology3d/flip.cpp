@@ -210,11 +210,11 @@ bool plan_flip22(const Complex& k, CellIndex a, CellIndex b, Flip& out) {
   return all_well_shaped(k, out);
 }
 
-bool plan_edge_removal(const Complex& k, CellIndex a, CellIndex b, Flip& out, double max_boundary_deg) {
-  thread_local std::vector<CellIndex> ring;
-  thread_local std::vector<SimplexIndex> tets;
-  bool closed;
-  if (!edge_ring(k, a, b, ring, tets, closed)) return false;
+namespace {
+
+// plan_edge_removal on the ring edge_ring() gave for ab.
+bool plan_edge_removal(const Complex& k, CellIndex a, CellIndex b, const std::vector<CellIndex>& ring,
+                       const std::vector<SimplexIndex>& tets, bool closed, Flip& out, double max_boundary_deg) {
   const int m = int(ring.size());
   if (m < 3 || m > kMaxEdgeRing) return false;
   if (!closed) {
@@ -237,18 +237,22 @@ bool plan_edge_removal(const Complex& k, CellIndex a, CellIndex b, Flip& out, do
     if (detail::tets_with_face(k, ring[0], ring[1], ring[2], none) != 0) return false;  // face exists
   }
   constexpr double kInvalid = -3;  // below any min_normal_dot
-  // Diagonals (non-consecutive ring pairs) that are already edges elsewhere may not be used.
-  bool existing[kMaxEdgeRing][kMaxEdgeRing] = {};
+  // Diagonals (non-consecutive ring pairs) that are already edges elsewhere may not be used;
+  // looked up only for triangles whose tetrahedra are well shaped (-1: not yet looked up).
+  signed char existing[kMaxEdgeRing][kMaxEdgeRing];
   for (int i = 0; i < m; ++i)
-    for (int j = i + 2; j < m; ++j)
-      if (!(i == 0 && j == m - 1)) existing[i][j] = k.adjacent(ring[i], ring[j]);
+    for (int j = 0; j < m; ++j) existing[i][j] = j < i + 2 || (i == 0 && j == m - 1) ? 0 : -1;
+  auto is_edge = [&](int i, int j) {
+    if (existing[i][j] < 0) existing[i][j] = k.adjacent(ring[i], ring[j]) ? 1 : 0;
+    return existing[i][j] == 1;
+  };
   Eigen::Vector3d p[kMaxEdgeRing];
   for (int i = 0; i < m; ++i) p[i] = pos(k, ring[i]);
   const Eigen::Vector3d pa = pos(k, a), pb = pos(k, b);
   // Quality of triangle (i, j, l), i < j < l: its tetrahedra with a and with b.
   auto triangle = [&](int i, int j, int l) {
-    if (existing[i][j] || existing[j][l] || existing[i][l]) return kInvalid;
     if (!well_shaped(p[i], p[l], p[j], pa) || !well_shaped(p[i], p[j], p[l], pb)) return kInvalid;
+    if (is_edge(i, j) || is_edge(j, l) || is_edge(i, l)) return kInvalid;
     return std::min(min_normal_dot(p[i], p[l], p[j], pa), min_normal_dot(p[i], p[j], p[l], pb));
   };
   // best[i][j]: the best worst quality over triangulations of the sub-polygon i..j (j > i + 1),
@@ -284,6 +288,16 @@ bool plan_edge_removal(const Complex& k, CellIndex a, CellIndex b, Flip& out, do
     stack[top][0] = l, stack[top][1] = j, ++top;
   }
   return true;
+}
+
+}  // namespace
+
+bool plan_edge_removal(const Complex& k, CellIndex a, CellIndex b, Flip& out, double max_boundary_deg) {
+  thread_local std::vector<CellIndex> ring;
+  thread_local std::vector<SimplexIndex> tets;
+  bool closed;
+  if (!edge_ring(k, a, b, ring, tets, closed)) return false;
+  return plan_edge_removal(k, a, b, ring, tets, closed, out, max_boundary_deg);
 }
 
 void apply(Complex& k, const Flip& f) {
@@ -354,7 +368,8 @@ bool for_each_flip_of(const Complex& k, SimplexIndex s, Visit&& visit) {
       if (plan_flip44(k, a, b, r0, f) && visit(f)) return true;
       if (plan_flip44(k, a, b, r1, f) && visit(f)) return true;
     }
-    if (ring.size() >= 5 && plan_edge_removal(k, a, b, f, kMaxBoundaryFlipDeg) && visit(f)) return true;
+    if (ring.size() >= 5 && plan_edge_removal(k, a, b, ring, tets, closed, f, kMaxBoundaryFlipDeg) && visit(f))
+      return true;
   }
   return false;
 }
@@ -455,7 +470,7 @@ bool surface_flip_of(const Complex& k, SimplexIndex s, Flip& out) {
   for (const auto& e : kEdges) {
     bool closed;
     if (!edge_ring(k, t[e[0]], t[e[1]], ring, tets, closed) || closed) continue;
-    if (plan_edge_removal(k, t[e[0]], t[e[1]], out, 180)) return true;
+    if (plan_edge_removal(k, t[e[0]], t[e[1]], ring, tets, closed, out, 180)) return true;
   }
   return false;
 }

@@ -30,14 +30,10 @@ set_tests_properties(stdlib/phyllotaxis_angle PROPERTIES DISABLED TRUE)
 
 # 3D outcomes: std.tentacles runs 3D organisms of ~1500 cells for 600 steps, two settings on
 # three seeds each (6 runs, two at a time: about 60 s of CPU, 4 min wall on a loaded machine);
-# std.limb's 2x elongation is not reached (6 runs of 3-14 s, two at a time, ~40 s: on the
-# surface-keeping embryos examples/limb.genome's whole extent is 1.78 at step 1000, 1.52-1.98
-# nearby, 1.02 without growth, over solid cross-sections 1.46-1.74 (negative on cells 330),
-# and its ridge is never distal; see tests/stdlib/test_limb.py and docs/stdlib.md), so that
-# test is registered DISABLED.
+# std.limb runs examples/limb.genome (294 -> 800-1300 cells in 600 steps) on five settings and a
+# control (6 runs, two at a time: about 22 s of CPU, 25 s wall on an idle machine).
 set_tests_properties(stdlib/tentacles stdlib/limb PROPERTIES TIMEOUT 300)
 set_tests_properties(stdlib/tentacles PROPERTIES TIMEOUT 900)
-set_tests_properties(stdlib/limb PROPERTIES DISABLED TRUE)
 
 # `cmake --install` into a prefix inside the build tree, then the installed sdsc checks a
 # genome importing std.* from another directory (no source tree on its search path).

@@ -11,12 +11,12 @@ numbers, so --seed changes nothing). On each run:
   is also >= 2 x width (a strand of single cells drawn out of the tip is not bud);
 - the ridge (tissue aer) is at the distal end: its cells' mean x in the distal quarter.
 A control proves the elongation comes from growth: the same genome with growth_rate 0 (the
-progress zone still there and signalling, the ridge still pulled) must stay below 1.5.
-Not yet reached (docs/stdlib.md): on the embryos that keep their sampled surface the whole
-extent is 1.52-1.98, the solid length 1.46-1.74 (negative on cells 330, where the pulled
-organism leaves its start) and the ridge is never distal; registered in
-tests/stdlib/CMakeLists.txt but DISABLED until they are; run it directly to measure (6 runs
-of 3-14 s, two at a time, ~40 s).
+progress zone still there and signalling, the ridge still following the tip) must stay below 1.5.
+Measured on the surface-keeping embryos (the example runs 600 steps; whole / solid length over
+width, ridge cells at mean x, tip): default 2.52 / 2.39 (16.34 x 6.47, 1154 cells; 17 at 12.78,
+tip 13.91), growth_rate 0.09 3.04 / 2.83, 0.11 2.55 / 2.55, cells 280 3.53 / 3.48, cells 330
+2.67 / 2.64, the ridge in the distal quarter on each; control 0.90. 6 runs of 2-13 s wall, two
+at a time, ~23 s wall and ~22 s CPU in all.
 Usage: test_limb.py SDSC OUT_DIR"""
 import os, sys
 

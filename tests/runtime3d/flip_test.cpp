@@ -275,6 +275,12 @@ TEST_CASE("edge removal on the boundary: where the surface is flat, or anywhere 
     REQUIRE_VALID(bent);
     CHECK(!bent.adjacent(0, 1));
   }
+  // A reflex wedge of 355 degrees: its boundary faces are 175 degrees apart, which the first
+  // face's inner ring cell alone would judge as 5 (each face is judged by its own tetrahedron).
+  Complex reflex = edge_star(4, true, 355);
+  REQUIRE_VALID(reflex);
+  topo3d::Flip f;
+  CHECK(!topo3d::plan_edge_removal(reflex, 0, 1, f));
 }
 
 TEST_CASE("repair_inverted lets a cell pushed out through the surface join it", "[runtime3d][flip]") {

@@ -30,8 +30,8 @@ set_tests_properties(stdlib/phyllotaxis_angle PROPERTIES DISABLED TRUE)
 
 # 3D outcomes: std.tentacles runs 3D organisms of ~1500 cells for 600 steps, two settings on
 # three seeds each (6 runs, two at a time: about 60 s of CPU, 4 min wall on a loaded machine);
-# std.limb runs examples/limb.genome (294 -> 800-1300 cells in 600 steps) on five settings and a
-# control (6 runs, two at a time: about 22 s of CPU, 25 s wall on an idle machine).
+# std.limb runs examples/limb.genome (294 -> 1100-1600 cells in 600 steps) on five settings and a
+# control (6 runs, two at a time: about 26 s of CPU, 30 s wall on an idle machine).
 set_tests_properties(stdlib/tentacles stdlib/limb PROPERTIES TIMEOUT 300)
 set_tests_properties(stdlib/tentacles PROPERTIES TIMEOUT 900)
 

@@ -13,10 +13,10 @@ numbers, so --seed changes nothing). On each run:
 A control proves the elongation comes from growth: the same genome with growth_rate 0 (the
 progress zone still there and signalling, the ridge still following the tip) must stay below 1.5.
 Measured on the surface-keeping embryos (the example runs 600 steps; whole / solid length over
-width, ridge cells at mean x, tip): default 2.52 / 2.39 (16.34 x 6.47, 1154 cells; 17 at 12.78,
-tip 13.91), growth_rate 0.09 3.04 / 2.83, 0.11 2.55 / 2.55, cells 280 3.53 / 3.48, cells 330
-2.67 / 2.64, the ridge in the distal quarter on each; control 0.90. 6 runs of 2-13 s wall, two
-at a time, ~23 s wall and ~22 s CPU in all.
+width, ridge cells at mean x, tip): default 3.46 / 3.40 (21.01 x 6.07, 294 -> 1220 cells; 7 at
+17.18, tip 17.64), growth_rate 0.09 3.31 / 3.30, 0.11 2.61 / 2.57, cells 280 3.39 / 3.30,
+cells 330 3.58 / 3.49, the ridge in the distal quarter on each; control 0.91. 6 runs of 2-17 s
+wall, two at a time, ~30 s wall and ~26 s CPU in all.
 Usage: test_limb.py SDSC OUT_DIR"""
 import os, sys
 

@@ -148,10 +148,10 @@ assert "3D" in p.stderr, p.stderr
 print("formats: ok")
 
 # 4. The limb bud (examples/limb.genome, issue 5): the organism, a sphere at first, grows out
-# along x (towards the AER) into a bud longer than it is wide. The example runs 1000 steps
-# (~7 s); after 500 (465 cells) length/width is 1.88, 1.69-1.94 for nearby growth rates
-# (0.09, 0.11) and cell counts (280, 330), so 1.1 has a margin (1.18 without growth: the
-# ridge's pull alone). tests/stdlib/test_limb.py measures the full run.
+# along x (towards the AER) into a bud longer than it is wide. The example runs 600 steps
+# (~7 s); after 500 (913 cells) length/width is 2.90, so 1.1 has a wide margin (0.91 without
+# growth: nothing pulls, the divisions push the tip out). tests/stdlib/test_limb.py measures
+# the full run on five settings (2x, solid, ridge distal).
 limb = os.path.join(ROOT, "examples", "limb.genome")
 lo = os.path.join(WORK, "limb")
 run(limb, lo, "--steps", "500", "--every", "500", "--format", "vtu")

@@ -43,6 +43,6 @@ add_test(NAME stdlib/install
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 set_tests_properties(stdlib/install PROPERTIES LABELS stdlib TIMEOUT 120)
 
-# std.thorns (examples/thorns.genome, 3D, ~1500 cells, 1400 steps, ~15 s CPU a run): two seeds
+# std.thorns (examples/thorns.genome, 3D, ~1500 cells, 1400 steps, ~7 s CPU a run): two seeds
 # and a control whose thorns start after the run.
 set_tests_properties(stdlib/thorns PROPERTIES TIMEOUT 600)

@@ -24,8 +24,8 @@ SEEDS = (1, 2, 3)
 STEPS = 600
 PROTRUSION = 0.7   # beyond the band's body surface: about a cell diameter
 MIN_CELLS = 20     # more than a budded patch
-SLOT = 0.3         # each tentacle within 0.3 of the spacing of its direction (measured: up to 0.06 with
-                   # std.tentacles' gather = 3, seeds 1-12; up to 0.17 without it, before d95cafd)
+SLOT = 0.3         # each tentacle within 0.3 of the spacing of its direction (measured: up to 0.05 with
+                   # std.tentacles' gather = 4, seeds 1-12; up to 0.17 without it, before d95cafd)
 
 
 def measure(f, n):

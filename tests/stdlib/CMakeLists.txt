@@ -29,7 +29,7 @@ set_tests_properties(stdlib/phyllotaxis stdlib/phyllotaxis_angle PROPERTIES LABE
 set_tests_properties(stdlib/phyllotaxis_angle PROPERTIES DISABLED TRUE)
 
 # 3D outcomes: std.tentacles runs 3D organisms of ~1500 cells for 600 steps, two settings on
-# three seeds each (6 runs, two at a time: about 60 s of CPU, 4 min wall on a loaded machine);
+# three seeds each (6 runs, two at a time: about 27 s of CPU, 35-50 s wall);
 # std.limb runs examples/limb.genome (294 -> 1100-1600 cells in 600 steps) on five settings and a
 # control (6 runs, two at a time: about 26 s of CPU, 30 s wall on an idle machine).
 set_tests_properties(stdlib/tentacles stdlib/limb PROPERTIES TIMEOUT 300)

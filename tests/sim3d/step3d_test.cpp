@@ -245,13 +245,11 @@ TEST_CASE("3D: cells that physics moves where flips cannot keep the mesh valid a
   CHECK(calm.first_step == -1);
 }
 
-TEST_CASE("3D: a crowded growth zone keeps its mesh and pushes the tip out", "[sim3d][mesh]") {
-  // The distal zone of a sphere grows and divides along x (no signalling): the daughters crowd
-  // it, physics presses slivers flat and over, and the mesh stage has to keep up. When the
-  // corners of such slivers were only put back, they were put back every step and never moved
-  // again: 22878 positions in 265 of 300 steps, an edge crushed to 0.006 of its rest length, 143
-  // tetrahedra under 5 degrees, a cell of 46 neighbours, the tip at x = 4.2. With edge removal,
-  // surface repairs and smoothing: 205 positions in 26 steps, 0.42, none, 22 and 4.9.
+namespace {
+
+// A sphere's distal zone (x > zone, near the x axis) grows and divides along x, five
+// generations, no signalling: the daughters crowd it.
+GenomeSpec crowded_zone_genome(double zone) {
   GenomeSpec g;
   g.dimensions = 3;
   g.dt = 0.02;
@@ -259,10 +257,10 @@ TEST_CASE("3D: a crowded growth zone keeps its mesh and pushes the tip out", "[s
   g.volume = 6;
   g.damping = 0.6;
   g.genes = {"grow", "divide"};
-  g.kernel = [](const SdsCells* c, const SdsGlobals*, const SdsOutputs* o, int64_t b, int64_t e) {
+  g.kernel = [zone](const SdsCells* c, const SdsGlobals*, const SdsOutputs* o, int64_t b, int64_t e) {
     for (int64_t i = b; i < e; ++i) {
-      const bool zone = c->x[i] > 1.5 && c->y[i] * c->y[i] + c->z[i] * c->z[i] < 1.5 && c->generation[i] < 5;
-      const bool grow = zone && c->radius[i] < 0.5, divide = zone && c->radius[i] > 0.45 && c->age[i] > 0.5;
+      const bool in = c->x[i] > zone && c->y[i] * c->y[i] + c->z[i] * c->z[i] < 1.5 && c->generation[i] < 5;
+      const bool grow = in && c->radius[i] < 0.5, divide = in && c->radius[i] > 0.45 && c->age[i] > 0.5;
       o->gene_activity[0][i] = grow;
       o->gene_activity[1][i] = divide;
       o->growth[i] = grow ? 0.1 : 0.0;
@@ -274,10 +272,26 @@ TEST_CASE("3D: a crowded growth zone keeps its mesh and pushes the tip out", "[s
       o->become[i] = -1;
     }
   };
-  Organism o(mesh3d::sphere(2.5, 300));
+  return g;
+}
+
+Organism sphere_organism(double radius, int cells) {
+  Organism o(mesh3d::sphere(radius, cells));
   o.resize(0, 0, 2);
   for (CellIndex c : o.complex.cells()) o.mass[c] = cell_mass(3, o.complex.radius(c));
-  Simulation sim(g, std::move(o), 1);
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("3D: a crowded growth zone keeps its mesh and pushes the tip out", "[sim3d][mesh]") {
+  // The distal zone of a sphere grows and divides along x (no signalling): the daughters crowd
+  // it, physics presses slivers flat and over, and the mesh stage has to keep up. When the
+  // corners of such slivers were only put back, they were put back every step and never moved
+  // again: 22878 positions in 265 of 300 steps, an edge crushed to 0.006 of its rest length, 143
+  // tetrahedra under 5 degrees, a cell of 46 neighbours, the tip at x = 4.2. With edge removal,
+  // surface repairs and smoothing: 205 positions in 26 steps, 0.42, none, 22 and 4.9.
+  Simulation sim(crowded_zone_genome(1.5), sphere_organism(2.5, 300), 1);
   for (int s = 0; s < 300; ++s) REQUIRE(sim.step());
   const Complex& k = sim.organism().complex;
   REQUIRE(k.validate().empty());
@@ -301,4 +315,33 @@ TEST_CASE("3D: a crowded growth zone keeps its mesh and pushes the tip out", "[s
   CHECK(worst_ratio > 0.15);
   CHECK(q.below_threshold <= 3);
   CHECK(q.max_valence <= 30);
+}
+
+TEST_CASE("3D: the mesh stage's repairs and smoothing give the same bits for any thread count",
+          "[sim3d][mesh]") {
+  // A larger crowded zone (several chunks of tetrahedra, so the scans run on both threads) in
+  // which the repairs, the surface removals and the smoothing all act.
+  auto run = [](int threads) {
+    Simulation sim(crowded_zone_genome(2.5), sphere_organism(4.0, 1500), threads);
+    for (int s = 0; s < 150; ++s) REQUIRE(sim.step());
+    return std::make_pair(sim.organism().complex, sim.position_restores());
+  };
+  const auto [one, restores1] = run(1);
+  const auto [two, restores2] = run(2);
+  REQUIRE(one.validate().empty());
+  INFO("positions put back " << restores1.cells << " in " << restores1.steps << " steps");
+  CHECK(restores1.steps > 0);  // the last resort, and its smoothing, did act
+  CHECK(restores1.steps == restores2.steps);
+  CHECK(restores1.cells == restores2.cells);
+  REQUIRE(one.cell_slots() == two.cell_slots());
+  REQUIRE(one.simplex_slots() == two.simplex_slots());
+  for (CellIndex c = 0; c < one.cell_slots(); ++c) {
+    REQUIRE(one.alive(c) == two.alive(c));
+    if (!one.alive(c)) continue;
+    for (int d = 0; d < 3; ++d) REQUIRE(one.position_data(c)[d] == two.position_data(c)[d]);
+  }
+  for (SimplexIndex s = 0; s < one.simplex_slots(); ++s) {
+    REQUIRE(one.simplex_alive(s) == two.simplex_alive(s));
+    if (one.simplex_alive(s)) REQUIRE(one.simplex(s) == two.simplex(s));
+  }
 }

@@ -119,7 +119,6 @@ void Simulation::count_restores() {
   }
   ++position_restores_.steps;
   position_restores_.cells += static_cast<int64_t>(restored_.size());
-  restored_.clear();
 }
 
 void Simulation::accumulate_cell_volumes(std::vector<double>& v, std::vector<double>& shares) const {
@@ -551,6 +550,7 @@ double Simulation::elastic_energy() const {
 // Any topological operation added here must set topology_changed_.
 bool Simulation::stage_mesh() {
   Complex& k = org_.complex;
+  restored_.clear();
   if (k.dim() == 3) return stage_mesh_3d();  // --- 3D ---
   auto inverted = [&] {  // a parallel scan for the first, then the list in slot order
     std::vector<SimplexIndex> bad;

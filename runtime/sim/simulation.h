@@ -196,8 +196,8 @@ class Simulation {
   StageTimes times_;
   ActionCounts action_counts_;
   PositionRestores position_restores_;
-  std::vector<CellIndex> restored_;  // this step's restored cells (scratch)
-  void count_restores();             // from restored_: sorts, dedups, adds to position_restores_
+  std::vector<CellIndex> restored_;  // the mesh stage's restored cells (cleared as it starts)
+  void count_restores();             // sorts and dedups restored_, adds it to position_restores_
   DiffusionStats diffusion_stats_;
   int64_t physics_substeps_ = 0;
   int64_t physics_carried_ = 0;

@@ -188,13 +188,9 @@ bool Simulation::stage_mesh_3d() {
       }
     find_inverted();
   }
-  if (!restored_.empty()) {
-    std::sort(restored_.begin(), restored_.end());
-    restored_.erase(std::unique(restored_.begin(), restored_.end()), restored_.end());
-    for (int it = 0; it < 2; ++it)
-      for (CellIndex c : restored_) topo3d::smooth_cell(k, c, true);
-  }
-  count_restores();
+  count_restores();  // restored_ is now each restored cell once, in slot order
+  for (int it = 0; it < 2 && !restored_.empty(); ++it)
+    for (CellIndex c : restored_) topo3d::smooth_cell(k, c, true);
   if (!bad.empty())
     return fail("mesh", "a tetrahedron is inverted (signed volume " + std::to_string(k.signed_volume(bad[0])) +
                             ") and mesh maintenance could not repair it", k.simplex(bad[0])[0]);

@@ -338,9 +338,9 @@ namespace {
 
 constexpr int kEdges[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
 
-// Every flip that removes tetrahedron s: 2-3 on its faces, 3-2, 4-4, 2-2 and edge removal (rings
-// of 5 to kMaxEdgeRing) on its edges. Calls
-// visit(flip) for each valid one; stops when visit returns true.
+// Every flip that removes tetrahedron s: 2-3 on its faces; 3-2, 4-4, 2-2 and edge removal
+// (interior rings of 5 to kMaxEdgeRing) on its edges. Calls visit(flip) for each valid one;
+// stops when visit returns true.
 template <class Visit>
 bool for_each_flip_of(const Complex& k, SimplexIndex s, Visit&& visit) {
   const Simplex t = k.simplex(s);
@@ -389,10 +389,6 @@ double flip_quality_added(const Complex& k, const Flip& f) {
   }
   return q;
 }
-
-}  // namespace
-
-namespace {
 
 // A bad tetrahedron s on the surface (one or two of its faces on the boundary) is removed, its
 // other faces becoming boundary: a cell physics pushed out through the surface joins it, a
@@ -456,10 +452,6 @@ bool remove_surface_tet(Complex& k, SimplexIndex s) {
   detail::heavy_validate(k, "remove a surface tetrahedron");
   return true;
 }
-
-}  // namespace
-
-namespace {
 
 // An edge removal on a boundary edge of s whatever the surface's bend there (for a tetrahedron
 // physics turned over, which has bent the surface already).
@@ -655,8 +647,10 @@ bool smooth_cell(Complex& k, CellIndex c, bool boundary) {
     for (CellIndex n : nbrs) centre += pos(k, n);
     centre /= double(nbrs.size());
   } else {
-    // On the boundary: towards the centre of the boundary neighbours, in the tangent plane (the
-    // surface keeps its shape to first order).
+    // On the boundary: towards the centre of the boundary neighbours, in the tangent plane. The
+    // enclosed volume is affine in c's position with gradient along that normal (the
+    // area-weighted normals of c's boundary faces), so it is kept exactly; where the surface
+    // bends, at a ridge or a tip, its shape there changes.
     int m = 0;
     for (CellIndex n : nbrs)
       if (on_boundary(k, n)) centre += pos(k, n), ++m;

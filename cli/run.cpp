@@ -114,7 +114,9 @@ io::Frame make_frame(const Simulation& sim, const model::Model& m, const std::ve
 
 }  // namespace
 
-void fill_genome_spec(const model::Model& m, const std::vector<double>& params, GenomeSpec& spec) {
+void fill_genome_spec(const model::Model& m, const std::vector<double>& params, const ir::Kernel& kernel,
+                      GenomeSpec& spec) {
+  spec.reads_volume = kernel.reads(ir::Op::Volume);
   spec.dimensions = m.world.dimensions;
   spec.dt = m.world.dt;
   spec.seed = m.world.seed;
@@ -171,7 +173,7 @@ RunOutcome run_genome(const model::Model& m, const std::string& genome_path, con
   // The genome's kernel: JIT-compiled, or the reference interpreter.
   ir::Kernel kernel = lower(m, name);
   GenomeSpec spec;
-  fill_genome_spec(m, params, spec);
+  fill_genome_spec(m, params, kernel, spec);
   if (opt.seed >= 0) spec.seed = static_cast<uint64_t>(opt.seed);
   std::unique_ptr<Jit> jit;
   std::unique_ptr<CompiledKernel> compiled;

@@ -33,9 +33,14 @@ struct RunOutcome {
 
 RunOutcome run_genome(const model::Model& m, const std::string& genome_path, const RunOptions& opt);
 
-// What the runtime needs of a checked genome (world, proteins, names), with
-// the given parameter values; the kernel is left for the caller to set.
+// What the runtime needs of a checked genome (world, proteins, names, which cell inputs its
+// kernel reads), with the given parameter values; the kernel function is left for the caller
+// to set.
 struct GenomeSpec;
-void fill_genome_spec(const model::Model& m, const std::vector<double>& params, GenomeSpec& spec);
+namespace ir {
+struct Kernel;
+}
+void fill_genome_spec(const model::Model& m, const std::vector<double>& params, const ir::Kernel& kernel,
+                      GenomeSpec& spec);
 
 }  // namespace sds

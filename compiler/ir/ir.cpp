@@ -52,6 +52,12 @@ bool Kernel::uses_neighbours() const {
   return false;
 }
 
+bool Kernel::reads(Op op) const {
+  for (const Inst& i : insts)
+    if (i.op == op) return true;
+  return false;
+}
+
 double apply(Op op, double a, double b, double c) {
   switch (op) {
     case Op::Neg: return -a;

@@ -75,6 +75,7 @@ struct Kernel {
   std::vector<Inst> insts;
   std::vector<Store> stores;
   bool uses_neighbours() const;
+  bool reads(Op op) const;  // some instruction is op
 };
 
 // Appends instructions with constant folding and hash-consing (an identical

@@ -85,9 +85,11 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
   }
 
   // --- boundary edges (normalised), their triangles' third vertices, tolerances, cell size ---
+  // The per-vertex arrays are sized for every cell but only the boundary vertices' entries are
+  // written and read (each set below before it is read): no pass over all cells.
   edges_.clear();
   edge_third_.clear();
-  on_boundary_.assign(n, 0);
+  boundary_vertices_.clear();
   double total_len = 0;
   for (const auto& e : mesh.boundary_edges) {
     if (!valid(e[0]) || !valid(e[1]) || e[0] == e[1]) continue;
@@ -101,16 +103,20 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
           if (t[q] != ne[0] && t[q] != ne[1]) third = t[q];
     }
     edge_third_.push_back(third);
-    on_boundary_[ne[0]] = on_boundary_[ne[1]] = 1;
+    boundary_vertices_.push_back(ne[0]);
+    boundary_vertices_.push_back(ne[1]);
     total_len += std::hypot(mesh.x[ne[1]] - mesh.x[ne[0]], mesh.y[ne[1]] - mesh.y[ne[0]]);
   }
   if (edges_.empty()) return contacts_;
-  tol_.assign(n, params.tolerance);
+  // In increasing order, each once: every loop over them below is in vertex order.
+  std::sort(boundary_vertices_.begin(), boundary_vertices_.end());
+  boundary_vertices_.erase(std::unique(boundary_vertices_.begin(), boundary_vertices_.end()), boundary_vertices_.end());
+  const std::span<const std::int32_t> boundary(boundary_vertices_);
+  tol_.resize(n);
   double max_tol = 0;
-  std::size_t nb = 0;
-  for (std::size_t v = 0; v < n; ++v) {
-    if (!on_boundary_[v]) continue;
-    ++nb;
+  const std::size_t nb = boundary.size();
+  for (const std::int32_t v : boundary) {
+    tol_[v] = params.tolerance;
     if (mesh.radius.size() == n) tol_[v] += params.radius_factor * mesh.radius[v];
     max_tol = std::max(max_tol, tol_[v]);
   }
@@ -123,8 +129,8 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
   // --- hash the boundary vertices (counting sort into buckets: offsets + items) ---
   table_size_ = hash_table_size(nb);
   stats_.table_size = table_size_;
-  cell_i_.assign(n, kNoCell);
-  cell_j_.assign(n, kNoCell);
+  cell_i_.resize(n);
+  cell_j_.resize(n);
   bucket_offset_.assign(table_size_ + 1, 0);
   inv_h_ = 1 / h_;
   auto cell_of = [this](double c) {  // floor(c / h) without the libm call
@@ -133,8 +139,9 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
     return f - (static_cast<double>(f) > q);
   };
   const double limit = 1e15 * h_;  // beyond this floor() no longer fits an int64 cell
-  for (std::size_t v = 0; v < n; ++v) {
-    if (!on_boundary_[v] || !(std::abs(mesh.x[v]) < limit) || !(std::abs(mesh.y[v]) < limit)) continue;
+  for (const std::int32_t v : boundary) {
+    cell_i_[v] = cell_j_[v] = kNoCell;
+    if (!(std::abs(mesh.x[v]) < limit) || !(std::abs(mesh.y[v]) < limit)) continue;
     cell_i_[v] = cell_of(mesh.x[v]);
     cell_j_[v] = cell_of(mesh.y[v]);
     ++bucket_offset_[hash_cell(cell_i_[v], cell_j_[v], table_size_) + 1];
@@ -142,7 +149,7 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
   for (std::size_t b = 0; b < table_size_; ++b) bucket_offset_[b + 1] += bucket_offset_[b];
   bucket_items_.resize(bucket_offset_[table_size_]);
   bucket_cursor_.assign(bucket_offset_.begin(), bucket_offset_.end() - 1);
-  for (std::size_t v = 0; v < n; ++v)
+  for (const std::int32_t v : boundary)
     if (cell_i_[v] != kNoCell)
       bucket_items_[bucket_cursor_[hash_cell(cell_i_[v], cell_j_[v], table_size_)]++] = {cell_i_[v], cell_j_[v],
                                                                                          static_cast<std::uint32_t>(v)};
@@ -154,9 +161,9 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
     if (!(std::abs(x0) < limit && std::abs(x1) < limit && std::abs(y0) < limit && std::abs(y1) < limit)) return;
     const std::int64_t i0 = cell_of(x0), i1 = cell_of(x1), j0 = cell_of(y0), j1 = cell_of(y1);
     if (static_cast<double>(i1 - i0 + 1) * static_cast<double>(j1 - j0 + 1) > static_cast<double>(4 * n + 64)) {
-      for (std::size_t v = 0; v < n; ++v)
+      for (const std::int32_t v : boundary)
         if (cell_i_[v] != kNoCell && mesh.x[v] >= x0 && mesh.x[v] <= x1 && mesh.y[v] >= y0 && mesh.y[v] <= y1)
-          visit(static_cast<std::int32_t>(v));
+          visit(v);
       return;
     }
     for (std::int64_t i = i0; i <= i1; ++i)
@@ -207,7 +214,8 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
     if (!(std::abs(x0) < limit && std::abs(x1) < limit && std::abs(y0) < limit && std::abs(y1) < limit)) return true;
     return may_hold(cell_of(x0), cell_of(y0), cell_of(x1), cell_of(y1));
   };
-  inside_tri_.assign(n, -1);
+  inside_tri_.resize(n);
+  for (const std::int32_t v : boundary) inside_tri_[v] = -1;
   // Candidate triangles, kept between calls as a Verlet list keeps neighbours: a triangle
   // whose bounding box, inflated by the skin, meets no boundary vertex's grid cell cannot hold
   // a boundary vertex until some cell has moved half the skin (its box then grew by at most
@@ -296,8 +304,12 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
   }
 
   // --- boundary edges: boundary vertices closer than their tolerance (not inside) ---
-  best_d_.assign(n, std::numeric_limits<double>::infinity());
-  best_e_.assign(n, -1);
+  best_d_.resize(n);
+  best_e_.resize(n);
+  for (const std::int32_t v : boundary) {
+    best_d_[v] = std::numeric_limits<double>::infinity();
+    best_e_[v] = -1;
+  }
   for (std::size_t ei = 0; ei < edges_.size(); ++ei) {
     const auto& e = edges_[ei];
     const double ax = mesh.x[e[0]], ay = mesh.y[e[0]], bx = mesh.x[e[1]], by = mesh.y[e[1]];
@@ -316,7 +328,7 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
 
   // --- penetrating vertices: the closest non-adjacent boundary edge of the penetrated part ---
   bool any_inside = false;
-  for (std::size_t v = 0; v < n; ++v) any_inside = any_inside || inside_tri_[v] >= 0;
+  for (const std::int32_t v : boundary) any_inside = any_inside || inside_tri_[v] >= 0;
   if (any_inside) {
     // Connected components (union-find over triangle edges): a penetrating cell is pushed
     // out of the part it penetrated.
@@ -351,15 +363,15 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
     bucket_cursor_.assign(edge_offset_.begin(), edge_offset_.end() - 1);
     for (std::size_t ei = 0; ei < edges_.size(); ++ei)
       for_edge_cells(edges_[ei], [&](std::size_t b) { edge_items_[bucket_cursor_[b]++] = static_cast<std::uint32_t>(ei); });
-    for (std::size_t v = 0; v < n; ++v) {
+    for (const std::int32_t v : boundary) {
       if (inside_tri_[v] < 0) continue;
-      closest_edge_in_component(mesh, static_cast<std::int32_t>(v), component_[mesh.triangles[inside_tri_[v]][0]], params);
+      closest_edge_in_component(mesh, v, component_[mesh.triangles[inside_tri_[v]][0]], params);
     }
   }
   stats_.candidate_tests = tests;
 
   // --- contacts, in vertex order ---
-  for (std::size_t v = 0; v < n; ++v) {
+  for (const std::int32_t v : boundary) {
     if (best_e_[v] < 0) continue;
     const auto& e = edges_[best_e_[v]];
     const double px = mesh.x[v], py = mesh.y[v];
@@ -374,7 +386,7 @@ const std::vector<Contact>& Detector::detect(const Mesh& mesh, const Params& par
     const std::int32_t c = edge_third_[best_e_[v]];
     if (c >= 0 && (mesh.x[c] - ax) * ox + (mesh.y[c] - ay) * oy > 0) ox = -ox, oy = -oy;
     Contact k;
-    k.vertex = static_cast<std::int32_t>(v);
+    k.vertex = v;
     k.a = e[0];
     k.b = e[1];
     k.t = t;

@@ -107,7 +107,7 @@ class Detector {
   std::vector<std::int32_t> component_;              // cell -> connected component root
   std::vector<std::array<std::int32_t, 2>> edges_;   // boundary edges, (min, max)
   std::vector<std::int32_t> edge_third_;             // third vertex of the edge's triangle
-  std::vector<char> on_boundary_;
+  std::vector<std::int32_t> boundary_vertices_;  // the boundary edges' cells, increasing
   std::vector<double> tol_;
   // Spatial hash: boundary vertices, then (when needed) boundary edges.
   std::vector<std::int64_t> cell_i_, cell_j_;  // grid cell of each cell (vertex)

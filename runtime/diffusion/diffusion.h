@@ -54,7 +54,7 @@ void update_operator_2d(std::span<const double> x, std::span<const double> y,
 // triangle within a cell), as sim::Adjacency has it; `entries` from index_triangles_2d.
 struct OperatorScratch2 {
   std::vector<std::array<double, 6>> triangle;  // 0.5·cot at corners 0..2, area share of corners 0..2
-  std::vector<std::array<int, 2>> counts;       // per chunk: degenerate triangles, clamped row entries
+  std::vector<std::array<int, 3>> counts;       // per chunk: degenerate triangles, clamped row entries, V_i <= 0
 };
 void update_operator_2d(std::span<const double> x, std::span<const double> y,
                         std::span<const std::array<std::int32_t, 3>> triangles,
@@ -85,7 +85,7 @@ Operator build_operator_3d(std::span<const double> x, std::span<const double> y,
 // and the result is bit-identical for any thread count. No allocation once warm.
 struct OperatorScratch3 {
   std::vector<std::array<double, 7>> tet;  // six pair weights (01 02 03 12 13 23), vol/4 (0: degenerate)
-  std::vector<std::array<int, 2>> counts;  // per chunk: degenerate tetrahedra, clamped row entries
+  std::vector<std::array<int, 3>> counts;  // per chunk: degenerate tetrahedra, clamped row entries, V_i <= 0
 };
 void update_operator_3d(std::span<const double> x, std::span<const double> y, std::span<const double> z,
                         std::span<const std::array<std::int32_t, 4>> tetrahedra,

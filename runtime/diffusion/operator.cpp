@@ -75,13 +75,13 @@ namespace {
 // either pass. Returns the number of cell chunks for the second (per-cell) pass.
 template <class Terms, class Compute>
 std::size_t simplex_pass(Operator& op, std::size_t count, std::vector<Terms>& terms,
-                         std::vector<std::array<int, 2>>& counts, ChunkRunner* runner, Compute&& compute) {
+                         std::vector<std::array<int, 3>>& counts, ChunkRunner* runner, Compute&& compute) {
   const std::size_t n = static_cast<std::size_t>(op.cells);
   terms.resize(count);
   op.volume.resize(n);
   op.weight.resize(static_cast<std::size_t>(op.row_start[n]));
   const std::size_t simplex_chunks = chunk_count(count), cell_chunks = chunk_count(n);
-  counts.assign(std::max(simplex_chunks, cell_chunks), {0, 0});
+  counts.assign(std::max(simplex_chunks, cell_chunks), {0, 0, 0});
   for_chunks(runner, simplex_chunks, [&](std::size_t c) {
     const ChunkRange r = chunk_range(c, count);
     int degenerate = 0;
@@ -215,7 +215,7 @@ void update_operator_2d(std::span<const double> x, std::span<const double> y,
   // A degenerate triangle adds zeros, as the serial update skips it: x + 0 = x.
   for_chunks(runner, cell_chunks, [&](std::size_t c) {
     const ChunkRange r = chunk_range(c, n);
-    int clamped = 0;
+    int clamped = 0, nonpositive = 0;
     for (std::size_t i = r.begin; i < r.end; ++i) {
       for (std::int32_t e = op.row_start[i]; e < op.row_start[i + 1]; ++e) op.weight[static_cast<std::size_t>(e)] = 0;
       double volume = 0;
@@ -229,6 +229,7 @@ void update_operator_2d(std::span<const double> x, std::span<const double> y,
         volume += terms[3 + a];
       }
       op.volume[i] = volume;
+      nonpositive += !(volume > 0);
       for (std::int32_t e = op.row_start[i]; e < op.row_start[i + 1]; ++e)
         if (op.weight[static_cast<std::size_t>(e)] < 0) {
           op.weight[static_cast<std::size_t>(e)] = 0;
@@ -236,15 +237,17 @@ void update_operator_2d(std::span<const double> x, std::span<const double> y,
         }
     }
     scratch.counts[c][1] = clamped;
+    scratch.counts[c][2] = nonpositive;
   });
-  int degenerate = 0, clamped = 0;
+  int degenerate = 0, clamped = 0, nonpositive = 0;
   for (const auto& k : scratch.counts) {
     degenerate += k[0];
     clamped += k[1];
+    nonpositive += k[2];
   }
   op.degenerate_simplices = degenerate;
   op.clamped_edges = clamped / 2;
-  guard_volumes(op);
+  if (nonpositive > 0) guard_volumes(op);  // (two serial passes, only when needed)
 }
 
 Operator build_operator_2d(std::span<const double> x, std::span<const double> y,
@@ -323,7 +326,7 @@ void update_operator_3d(std::span<const double> x, std::span<const double> y, st
     if (position.size() < n) position.resize(n);
     std::int32_t* at = position.data();
     const ChunkRange r = chunk_range(c, n);
-    int clamped = 0;
+    int clamped = 0, nonpositive = 0;
     for (std::size_t i = r.begin; i < r.end; ++i) {
       const std::int32_t row = op.row_start[i], row_end = op.row_start[i + 1];
       const std::int32_t* cols = op.neighbour.data() + row;
@@ -345,6 +348,7 @@ void update_operator_3d(std::span<const double> x, std::span<const double> y, st
         }
       }
       op.volume[i] = volume;
+      nonpositive += !(volume > 0);
       for (std::int32_t e = 0; e < len; ++e)
         if (w[e] < 0) {
           w[e] = 0;
@@ -352,15 +356,17 @@ void update_operator_3d(std::span<const double> x, std::span<const double> y, st
         }
     }
     scratch.counts[c][1] = clamped;
+    scratch.counts[c][2] = nonpositive;
   });
   op.degenerate_simplices = 0;
-  int clamped = 0;
+  int clamped = 0, nonpositive = 0;
   for (const auto& c : scratch.counts) {
     op.degenerate_simplices += c[0];
     clamped += c[1];
+    nonpositive += c[2];
   }
   op.clamped_edges = clamped / 2;  // each edge is stored twice, once per row
-  guard_volumes(op);
+  if (nonpositive > 0) guard_volumes(op);  // (two serial passes, only when needed)
 }
 
 Operator build_operator_3d(std::span<const double> x, std::span<const double> y,

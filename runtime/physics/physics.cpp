@@ -551,18 +551,31 @@ void Physics<Dim>::prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& c
   {
     constexpr int C = Dim + 1;
     const std::size_t simplices = connectivity.simplices.size();
+    const std::span<const std::int32_t> keys = connectivity.simplex_keys;
+    const bool keyed = keys.size() == simplices && simplices > 0;
+    std::size_t entries = simplices;
+    if (keyed) entries = static_cast<std::size_t>(*std::max_element(keys.begin(), keys.end())) + 1;
     rest_.resize(simplices);
-    rest_radii_.resize(simplices * C, std::numeric_limits<double>::quiet_NaN());  // new slots: never equal
+    if (keyed) rest_by_key_.resize(entries);
+    // New entries: NaN radii, never equal. Switching between keyed and unkeyed lists starts over.
+    if (keyed != rest_keyed_) rest_radii_.clear();
+    rest_keyed_ = keyed;
+    rest_radii_.resize(entries * C, std::numeric_limits<double>::quiet_NaN());
     for_chunks(runner, chunk_count(simplices), [&](std::size_t chunk) {
       const ChunkRange r = chunk_range(chunk, simplices);
       for (std::size_t s = r.begin; s < r.end; ++s) {
         const auto& simplex = connectivity.simplices[s];
-        double* key = rest_radii_.data() + s * C;
+        const std::size_t at = keyed ? static_cast<std::size_t>(keys[s]) : s;  // distinct for distinct s
+        double* key = rest_radii_.data() + at * C;
         bool same = true;
         for (int v = 0; v < C; ++v) same = same && key[v] == bodies.radius[simplex[v]];
-        if (same) continue;
-        for (int v = 0; v < C; ++v) key[v] = bodies.radius[simplex[v]];
-        rest_[s] = rest_measure<Dim>(bodies, simplex);
+        if (!same) {
+          for (int v = 0; v < C; ++v) key[v] = bodies.radius[simplex[v]];
+          const double rest = rest_measure<Dim>(bodies, simplex);
+          if (keyed) rest_by_key_[at] = rest;
+          else rest_[s] = rest;
+        }
+        if (keyed) rest_[s] = rest_by_key_[at];
       }
     });
   }

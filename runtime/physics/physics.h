@@ -38,6 +38,10 @@ struct Connectivity {
   // are bit for bit those the last step() ended with starts from the forces and bound it ended
   // with instead of computing them again (the same bits; StepReport::carried).
   std::uint64_t version = 0;
+  // Optional: a key >= 0 per simplex that stays with it while it lives (the complex's simplex
+  // slot). The preferred measures are then cached per key rather than per position in the list,
+  // so a list that shifted (a flip elsewhere) still finds them. The same values either way.
+  std::span<const std::int32_t> simplex_keys;
 };
 
 // Cell i's edges and simplex corners (see Connectivity's incidence fields).
@@ -132,7 +136,9 @@ class Physics {
   std::array<std::vector<double>, Dim> force_;
   std::vector<double> x_, x_next_;  // the positions, cell-major (Dim values per cell); see step()
   std::vector<double> rest_;  // preferred measure of every simplex (radii are fixed in a step)
-  std::vector<double> rest_radii_;  // per simplex, its corners' radii when rest_ was computed
+  std::vector<double> rest_radii_;  // per simplex (or key), its corners' radii when rest_ was computed
+  std::vector<double> rest_by_key_;  // with Connectivity::simplex_keys: the preferred measure per key
+  bool rest_keyed_ = false;          // whether rest_radii_ is per key
   std::vector<double> row_;   // per-cell sums of the elements' largest Hessian eigenvalues
   std::vector<double> block_;  // 3D: per cell its row B_i of the block Gershgorin bound
   std::vector<double> corner_block_;   // 3D: per simplex corner its part of B_i (element_pass())

@@ -21,6 +21,7 @@ void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
   const std::size_t n = a.live.size();
   // Tetrahedra in slot order, compact corners; incidence by counting.
   tets.clear();
+  tet_slot.clear();
   tet_start.assign(n + 1, 0);
   for (SimplexIndex s = 0; s < k.simplex_slots(); ++s) {
     if (!k.simplex_alive(s)) continue;
@@ -31,6 +32,7 @@ void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
       ++tet_start[static_cast<std::size_t>(q[j]) + 1];
     }
     tets.push_back(q);
+    tet_slot.push_back(static_cast<std::int32_t>(s));
   }
   for (std::size_t i = 0; i < n; ++i) tet_start[i + 1] += tet_start[i];
   cell_tets.resize(static_cast<std::size_t>(tet_start[n]));

@@ -18,6 +18,7 @@ namespace sds {
 
 struct Adjacency3 {
   std::vector<std::array<std::int32_t, 4>> tets;  // live simplices in slot order, compact cells
+  std::vector<std::int32_t> tet_slot;              // each one's simplex slot in the complex
   // Cell i's tetrahedra in increasing order as 4·tet + corner (physics' gathered force pass).
   std::vector<std::int32_t> tet_start, cell_tets;
 

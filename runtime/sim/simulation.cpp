@@ -158,7 +158,7 @@ bool Simulation::stage_kernel() {
   if (dim == 3 && (topology_changed_ || adj_.cells() != k.cell_count())) rebuild_adjacency_3d();  // --- 3D ---
   for (auto* v : {&x_, &y_, &z_, &radius_}) v->resize(n);
   // Positions and radii change every step (parallel copy); ids, boundary flags and the
-  // neighbour lists only when the connectivity was rebuilt (always in 3D).
+  // neighbour lists only when the connectivity was rebuilt.
   each(pool_.get(), n, [&](size_t slot) {
     const auto c = static_cast<CellIndex>(slot);
     if (!k.alive(c)) {
@@ -171,9 +171,12 @@ bool Simulation::stage_kernel() {
     z_[c] = dim == 3 ? p[2] : 0.0;
     radius_[c] = k.radius(c);
   });
-  accumulate_cell_volumes(volume_, simplex_share_);
-  if (dim == 3 || kernel_adjacency_ != adjacency_version_ || nbr_begin_.size() != n + 1) {
-    kernel_adjacency_ = adjacency_version_;
+  // The cells' volumes only for a genome that reads `volume` (two passes over the simplices).
+  if (genome_.reads_volume) accumulate_cell_volumes(volume_, simplex_share_);
+  else volume_.assign(n, 0.0);
+  const uint64_t connectivity = adjacency_version_ + adjacency3_version_;  // either one's rebuilds
+  if (kernel_adjacency_ != connectivity || nbr_begin_.size() != n + 1) {
+    kernel_adjacency_ = connectivity;
     boundary_.resize(n);
     ids_.resize(n);
     nbr_begin_.resize(n + 1);

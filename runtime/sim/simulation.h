@@ -41,6 +41,9 @@ struct GenomeSpec {
   double spring = 10, volume = 5, damping = 0.5;
   bool collisions = true;
   int64_t max_cells = 1000000;
+  // Whether the kernel reads the cell built-in `volume` (false: the kernel stage does not
+  // compute it, and SdsCells::volume holds zeros).
+  bool reads_volume = true;
   std::vector<Protein> proteins;
   std::vector<std::string> tissues, states, genes, fields;
   std::vector<double> params;

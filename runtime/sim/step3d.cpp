@@ -89,7 +89,7 @@ bool Simulation::stage_physics_3d() {
   if (coordinates) std::copy(k.position_data(0), k.position_data(0) + coordinates, before_physics_.begin());
   physics::Bodies<3> bodies{{cx_, cy_, cz_}, {cvx_, cvy_, cvz_}, cmass_, cradius_, {cfx_, cfy_, cfz_}};
   physics::Connectivity<3> conn{adj_.edges,  adj3_.tets, adj_.row_start, adj_.cell_edges,
-                                adj3_.tet_start, adj3_.cell_tets};
+                                adj3_.tet_start, adj3_.cell_tets, 0, adj3_.tet_slot};
   physics::Params params;
   params.kd = genome_.spring;
   params.kv = genome_.volume;

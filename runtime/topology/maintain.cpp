@@ -30,9 +30,10 @@ double min_angle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen
 }
 
 // Product of the two largest of three squared lengths.
+// The product of the two largest of three non-negative numbers: the largest pairwise product
+// (the same product, bit for bit, as choosing the pair), without data-dependent branches.
 double two_longest(double l0, double l1, double l2) {
-  if (l0 <= l1 && l0 <= l2) return l1 * l2;
-  return l1 <= l2 ? l0 * l2 : l0 * l1;
+  return std::max(std::max(l0 * l1, l0 * l2), l1 * l2);
 }
 
 int max_of(const ValenceBounds& v, bool boundary) { return boundary ? v.max_boundary : v.max_interior; }

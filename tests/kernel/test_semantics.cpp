@@ -250,3 +250,13 @@ TEST_CASE("3D kernels read z and take 3-component vectors", "[kernel][semantics]
     CHECK(o.divide_z[0] == 1);
   }
 }
+
+TEST_CASE("Kernel::reads tells whether a cell input is read (the runtime computes volume only then)",
+          "[kernel][semantics]") {
+  auto with = compile("protein A { diffusion = 0; decay = 0; }\n gene g { when volume > 0.3; produce A 0.2; }");
+  auto without = compile("protein A { diffusion = 0; decay = 0; }\n gene g { when radius > 0.3; produce A 0.2; }");
+  CHECK(with.reads(ir::Op::Volume));
+  CHECK_FALSE(without.reads(ir::Op::Volume));
+  CHECK(without.reads(ir::Op::Radius));
+  CHECK_FALSE(with.reads(ir::Op::Radius));
+}

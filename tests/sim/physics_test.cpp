@@ -458,3 +458,39 @@ TEST_CASE("A step that starts where the last ended takes its forces, to the bit"
     if (step == 2) s3.mass[4] *= 0.5, t3.mass[4] *= 0.5;
   }
 }
+
+TEST_CASE("Preferred measures cached per simplex key give the bits of computing them afresh", "[sim][physics]") {
+  // One Physics object is given keys (slots that stay with their tetrahedra) and lists whose
+  // order shifts between steps, as a flip elsewhere shifts the step's compact list; a fresh
+  // Physics without keys recomputes every preferred measure each time. A changed radius must
+  // reach the cached measures of its tetrahedra, and a shifted list must not pick up another
+  // tetrahedron's cached value.
+  test::Mesh3 m = test::cube_grid(4, 3, 3, 2.0, 0.25, 9);
+  const std::size_t n = m.x.size(), tets = m.tetrahedra.size();
+  const auto edges = edges_of_tets(m.tetrahedra);
+  std::vector<double> radius(n, 0.95);
+  for (std::size_t i = 0; i < n; ++i) radius[i] += 0.01 * static_cast<double>(i % 7);
+  std::vector<double> x = m.x, y = m.y, z = m.z, vx(n, 0), vy(n, 0), vz(n, 0), mass(n, 1);
+  std::vector<std::int32_t> slot(tets);
+  for (std::size_t t = 0; t < tets; ++t) slot[t] = static_cast<std::int32_t>(t);
+  std::vector<std::array<std::int32_t, 4>> list = m.tetrahedra;
+  Params params{.kd = 2, .kv = 3, .damping = 0.5};
+  Physics<3> cached;
+  for (int step = 0; step < 6; ++step) {
+    INFO("step " << step);
+    // Rotate the list and its keys together by a different amount each step.
+    std::rotate(list.begin(), list.begin() + 5 + step, list.end());
+    std::rotate(slot.begin(), slot.begin() + 5 + step, slot.end());
+    if (step == 3) radius[10] *= 1.2;  // its tetrahedra's preferred volumes change
+    std::vector<double> fx = x, fy = y, fz = z, fvx = vx, fvy = vy, fvz = vz;
+    physics::Connectivity<3> keyed{edges, list};
+    keyed.simplex_keys = slot;
+    cached.step({{x, y, z}, {vx, vy, vz}, mass, radius, {}}, keyed, params, 0.1);
+    Physics<3> fresh;
+    fresh.step({{fx, fy, fz}, {fvx, fvy, fvz}, mass, radius, {}}, physics::Connectivity<3>{edges, list}, params, 0.1);
+    CHECK(x == fx);
+    CHECK(y == fy);
+    CHECK(z == fz);
+    CHECK(vz == fvz);
+  }
+}

@@ -446,6 +446,37 @@ TEST_CASE("A settled organism's physics starts from the last step's forces, with
   CHECK(reused >= 25);  // 30 measured: the first steps' Delaunay flips change the lists
 }
 
+TEST_CASE("The kernel stage computes the cells' volumes only for a genome that reads them", "[sim][step]") {
+  // test_kernel stores the volume input in state "vol" and uses it for nothing else.
+  GenomeSpec reads = test_genome(), skips = test_genome();
+  skips.reads_volume = false;
+  Simulation a(reads, test_organism(6), 2), b(skips, test_organism(6), 2);
+  for (int s = 0; s < 5; ++s) {
+    REQUIRE(a.step());
+    REQUIRE(b.step());
+  }
+  const Simulation &va = a, &vb = b;  // const reads: no connectivity rebuild
+  const Organism &oa = va.organism(), &ob = vb.organism();
+  // Every cell's volume as the kernel saw it at the start of the last step (no division since:
+  // the same cells), and zeros without it; everything else the same bits.
+  Simulation c(reads, test_organism(6), 1);
+  for (int s = 0; s < 4; ++s) REQUIRE(c.step());
+  const std::vector<double> volumes = c.cell_volumes();
+  const Simulation& vc = c;
+  const Complex& kc = vc.organism().complex;
+  int checked = 0;
+  for (CellIndex cell : oa.complex.cells()) {
+    CHECK(ob.state[0][cell] == 0.0);
+    if (cell >= kc.cell_slots() || !kc.alive(cell) || kc.id(cell) != oa.complex.id(cell)) continue;
+    CHECK(oa.state[0][cell] == volumes[cell]);
+    CHECK(oa.state[0][cell] > 0);
+    ++checked;
+    for (int k = 0; k < 2; ++k) CHECK(oa.complex.position_data(cell)[k] == ob.complex.position_data(cell)[k]);
+    CHECK(oa.protein[0][cell] == ob.protein[0][cell]);
+  }
+  CHECK(checked > 50);
+}
+
 TEST_CASE("action counts add up to the change in cells", "[sim][step]") {
   Simulation sim(test_genome(), test_organism(), 1);
   const auto before = static_cast<int64_t>(std::as_const(sim).organism().complex.cell_count());

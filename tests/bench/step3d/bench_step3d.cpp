@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
       }
       const double embryo_s = seconds_since(te);
       GenomeSpec spec;
-      fill_genome_spec(m, p.params, spec);
+      fill_genome_spec(m, p.params, p.kernel, spec);
       SdsKernelFn fn = ck->fn;
       spec.kernel = [fn](const SdsCells* a, const SdsGlobals* g, const SdsOutputs* o, int64_t b, int64_t e) {
         fn(a, g, o, b, e);

@@ -382,22 +382,6 @@ Eigen::Vector3d boundary_normal(const Complex& k, CellIndex c) {
   return link_boundary_normal(k, c, w);
 }
 
-bool boundary_star(const Complex& k, CellIndex c, std::vector<CellIndex>& cells, Eigen::Vector3d& normal) {
-  cells.clear();
-  normal = Eigen::Vector3d::Zero();
-  Scratch& w = scratch();
-  if (!k.alive(c) || !build_link(k, c, w) || !w.boundary) return false;
-  normal = link_boundary_normal(k, c, w);
-  if (normal.squaredNorm() == 0) return false;
-  // A boundary edge (u, v) of the link is the boundary face (c, u, v).
-  for (const LinkTri& t : w.tris)
-    for (int j = 0; j < 3; ++j)
-      if (t.nb[j] < 0)
-        for (CellIndex u : {t.v[j], t.v[(j + 1) % 3]})
-          if (std::find(cells.begin(), cells.end(), u) == cells.end()) cells.push_back(u);
-  return true;
-}
-
 namespace {
 
 Division along(Complex& k, CellIndex c, Scratch& w, const Eigen::Vector3d& direction) {

@@ -220,22 +220,17 @@ bool plan_edge_removal(const Complex& k, CellIndex a, CellIndex b, const std::ve
   if (!closed) {
     // The boundary faces (a, b, x0) and (a, b, x(m-1)) become (a, x0, x(m-1)) and (b, ...): only
     // when their outward normals are within max_boundary_deg, and x0 x(m-1) is a new edge.
-    // The region gains or loses the tetrahedron (a, b, x0, x(m-1)): where the surface is
-    // concave at ab it gains it, outside the tissue, where a crease may hold tissue of another
-    // part. So beyond the near-flat bend limit only a convex bend is allowed (the tetrahedron is
-    // then inside the region and is given up).
     if (k.adjacent(ring[0], ring[m - 1])) return false;
-    const Eigen::Vector3d pa = pos(k, a), pb = pos(k, b);
-    // Face (a, b, x) points away from the other ring cell of its tetrahedron.
-    auto outward = [&](CellIndex x, CellIndex inner) {
-      Eigen::Vector3d n = (pb - pa).cross(pos(k, x) - pa);
-      return Eigen::Vector3d(n.dot(pos(k, inner) - pa) > 0 ? -n : n);
-    };
-    const Eigen::Vector3d n0 = outward(ring[0], ring[1]), n1 = outward(ring[m - 1], ring[m - 2]);
-    auto within = [&](double deg) { return n0.dot(n1) > std::cos(deg * M_PI / 180) * n0.norm() * n1.norm(); };
-    const bool convex = n0.dot(pos(k, ring[m - 1]) - pa) < 0 && n1.dot(pos(k, ring[0]) - pa) < 0;
-    if (!within(std::min(max_boundary_deg, kMaxBoundaryFlipDeg)) && !(max_boundary_deg >= 180 ? convex : within(max_boundary_deg)))
-      return false;
+    if (max_boundary_deg < 180) {
+      const Eigen::Vector3d pa = pos(k, a), pb = pos(k, b);
+      // Face (a, b, x) points away from the other ring cell of its tetrahedron.
+      auto outward = [&](CellIndex x, CellIndex inner) {
+        Eigen::Vector3d n = (pb - pa).cross(pos(k, x) - pa);
+        return Eigen::Vector3d(n.dot(pos(k, inner) - pa) > 0 ? -n : n);
+      };
+      const Eigen::Vector3d n0 = outward(ring[0], ring[1]), n1 = outward(ring[m - 1], ring[m - 2]);
+      if (!(n0.dot(n1) > std::cos(max_boundary_deg * M_PI / 180) * n0.norm() * n1.norm())) return false;
+    }
   }
   if (closed && m == 3) {
     SimplexIndex none[2];
@@ -458,8 +453,8 @@ bool remove_surface_tet(Complex& k, SimplexIndex s) {
   return true;
 }
 
-// An edge removal on a boundary edge of s, at any convex bend of the surface there (for a
-// tetrahedron physics turned over, which has bent the surface already).
+// An edge removal on a boundary edge of s whatever the surface's bend there (for a tetrahedron
+// physics turned over, which has bent the surface already).
 bool surface_flip_of(const Complex& k, SimplexIndex s, Flip& out) {
   const Simplex t = k.simplex(s);
   thread_local std::vector<CellIndex> ring;
@@ -600,14 +595,13 @@ QualityStats improve_quality(Complex& k, const QualityOptions& o) {
     poor.clear();
     for (SimplexIndex s : fresh)
       if (k.simplex_alive(s) && min_normal_dot(k, s) < poor_dot) poor.push_back(s);
-    // Smoothing below looks at every pass's poor tetrahedra, not only the last pass's.
-    if (o.smooth_below_deg > 0) initial.insert(initial.end(), poor.begin(), poor.end());
   }
   if (o.smooth_below_deg > 0) {
     const double smooth_dot = -std::cos(o.smooth_below_deg * M_PI / 180);
     thread_local std::vector<CellIndex> corners;
     corners.clear();
-    for (SimplexIndex s : initial)  // (every pass's list: the last one's included)
+    for (const auto* list : {&initial, &poor})
+      for (SimplexIndex s : *list)
         if (k.simplex_alive(s) && min_normal_dot(k, s) < smooth_dot)
           for (CellIndex c : k.simplex(s)) corners.push_back(c);
     std::sort(corners.begin(), corners.end());
@@ -653,16 +647,16 @@ bool smooth_cell(Complex& k, CellIndex c, bool boundary) {
     for (CellIndex n : nbrs) centre += pos(k, n);
     centre /= double(nbrs.size());
   } else {
-    // On the boundary: towards the centre of the cells sharing a boundary face with c (not
-    // every boundary neighbour: across a sheet one or two cells thick those include the other
-    // side), in the tangent plane. The enclosed volume is affine in c's position with gradient
-    // along that normal (the area-weighted normals of c's boundary faces), so it is kept
-    // exactly; where the surface bends, at a ridge or a tip, its shape there changes.
-    thread_local std::vector<CellIndex> ring;
-    Eigen::Vector3d normal;
-    if (!boundary_star(k, c, ring, normal) || ring.size() < 3) return false;
-    for (CellIndex n : ring) centre += pos(k, n);
-    centre /= double(ring.size());
+    // On the boundary: towards the centre of the boundary neighbours, in the tangent plane. The
+    // enclosed volume is affine in c's position with gradient along that normal (the
+    // area-weighted normals of c's boundary faces), so it is kept exactly; where the surface
+    // bends, at a ridge or a tip, its shape there changes.
+    int m = 0;
+    for (CellIndex n : nbrs)
+      if (on_boundary(k, n)) centre += pos(k, n), ++m;
+    if (m < 3) return false;
+    centre /= double(m);
+    const Eigen::Vector3d normal = boundary_normal(k, c);
     centre -= normal * normal.dot(centre - p0);
   }
   const double q0 = star_quality(p0);

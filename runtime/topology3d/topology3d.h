@@ -120,10 +120,6 @@ Division divide(Complex& k, CellIndex c);
 // Outward unit normal at a boundary cell (area-weighted normals of its boundary faces); zero
 // for an interior cell.
 Eigen::Vector3d boundary_normal(const Complex& k, CellIndex c);
-// The cells that share a boundary face with c (each once, in the order its link meets them)
-// and the unit outward normal there (as boundary_normal); false, with both empty/zero, when c
-// is not on the boundary or its normal vanishes.
-bool boundary_star(const Complex& k, CellIndex c, std::vector<CellIndex>& cells, Eigen::Vector3d& normal);
 bool on_boundary(const Complex& k, CellIndex c);
 
 // --- movement (the genome's `move`, and repair after physics) ---

@@ -281,23 +281,6 @@ TEST_CASE("edge removal on the boundary: where the surface is flat, or anywhere 
   REQUIRE_VALID(reflex);
   topo3d::Flip f;
   CHECK(!topo3d::plan_edge_removal(reflex, 0, 1, f));
-  // Where the surface is concave (a crease) the removal would add the tetrahedron (a, b, x0,
-  // x(m-1)) outside the tissue: refused whatever bend is allowed, beyond the near-flat limit.
-  // A concave bend within it, and a convex one at any angle, are done.
-  for (double wedge : {210.0, 270.0, 355.0}) {
-    INFO("concave wedge of " << wedge);
-    Complex crease = edge_star(5, true, wedge);
-    REQUIRE_VALID(crease);
-    CHECK(!topo3d::plan_edge_removal(crease, 0, 1, f, 180));
-  }
-  Complex shallow = edge_star(5, true, 185);
-  REQUIRE(topo3d::plan_edge_removal(shallow, 0, 1, f, 180));
-  Complex sharp = edge_star(5, true, 60);
-  REQUIRE(topo3d::plan_edge_removal(sharp, 0, 1, f, 180));
-  const double before = total_volume(sharp);
-  topo3d::apply(sharp, f);
-  REQUIRE_VALID(sharp);
-  CHECK(total_volume(sharp) < before);  // a convex bend gives up the tetrahedron (a, b, x0, x4)
 }
 
 TEST_CASE("repair_inverted lets a cell pushed out through the surface join it", "[runtime3d][flip]") {

@@ -4,6 +4,17 @@
 
 namespace sds {
 
+namespace {
+// A spin-wait hint to the processor (no system call).
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#elif defined(__aarch64__)
+  asm volatile("yield");
+#endif
+}
+}  // namespace
+
 ThreadPool::ThreadPool(int threads) {
   for (int t = 1; t < threads; ++t)
     workers_.emplace_back([this] {
@@ -37,7 +48,10 @@ void ThreadPool::take_chunks() {
 
 void ThreadPool::work(std::uint64_t& seen) {
   for (;;) {
-    // A short spin first: the step runs many short sections back to back.
+    // A short spin first: the step runs many short sections back to back. Pausing in place
+    // first (a section posted within some microseconds is taken at once, where a yield is a
+    // system call), then yielding, then sleeping.
+    for (int spin = 0; spin < 20000 && generation_.load(std::memory_order_acquire) == seen; ++spin) cpu_relax();
     for (int spin = 0; spin < 4000 && generation_.load(std::memory_order_acquire) == seen; ++spin)
       std::this_thread::yield();
     std::unique_lock<std::mutex> lock(mutex_);
@@ -68,9 +82,13 @@ void ThreadPool::run(std::size_t chunks, const std::function<void(std::size_t)>&
   }
   wake_.notify_all();
   take_chunks();
-  std::unique_lock<std::mutex> lock(mutex_);
-  done_.wait(lock, [&] { return busy_.load() == 0; });
-  lock.unlock();
+  // The workers usually finish within microseconds of this thread: wait for them in place
+  // before sleeping on the condition variable (a sleep and a wake-up cost far more).
+  for (int spin = 0; spin < 20000 && busy_.load(std::memory_order_acquire) != 0; ++spin) cpu_relax();
+  if (busy_.load(std::memory_order_acquire) != 0) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    done_.wait(lock, [&] { return busy_.load() == 0; });
+  }
   if (error_) {
     std::exception_ptr e = std::exchange(error_, nullptr);
     std::rethrow_exception(e);

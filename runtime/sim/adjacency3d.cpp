@@ -19,28 +19,56 @@ void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
       a.live.push_back(c);
     }
   const std::size_t n = a.live.size();
-  // Tetrahedra in slot order, compact corners; incidence by counting.
-  tets.clear();
-  tet_slot.clear();
-  tet_start.assign(n + 1, 0);
-  for (SimplexIndex s = 0; s < k.simplex_slots(); ++s) {
-    if (!k.simplex_alive(s)) continue;
-    const Simplex& t = k.simplex(s);
-    std::array<std::int32_t, 4> q;
-    for (std::size_t j = 0; j < 4; ++j) {
-      q[j] = a.compact_of[t[j]];
-      ++tet_start[static_cast<std::size_t>(q[j]) + 1];
+  // Tetrahedra in slot order, compact corners: each chunk of slots counts its live ones, then
+  // writes them at its offset (the serial order, in parallel).
+  const std::size_t simplex_slots = k.simplex_slots(), slot_chunks = chunk_count(simplex_slots);
+  chunk_live_.assign(slot_chunks + 1, 0);
+  for_chunks(runner, slot_chunks, [&](std::size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, simplex_slots);
+    std::size_t live = 0;
+    for (std::size_t s = r.begin; s < r.end; ++s) live += k.simplex_alive(static_cast<SimplexIndex>(s));
+    chunk_live_[chunk + 1] = live;
+  });
+  for (std::size_t c = 0; c < slot_chunks; ++c) chunk_live_[c + 1] += chunk_live_[c];
+  tets.resize(chunk_live_[slot_chunks]);
+  tet_slot.resize(tets.size());
+  compact_tet_.resize(simplex_slots);
+  for_chunks(runner, slot_chunks, [&](std::size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, simplex_slots);
+    std::size_t out = chunk_live_[chunk];
+    for (std::size_t s = r.begin; s < r.end; ++s) {
+      if (!k.simplex_alive(static_cast<SimplexIndex>(s))) continue;
+      const Simplex& t = k.simplex(static_cast<SimplexIndex>(s));
+      for (std::size_t j = 0; j < 4; ++j) tets[out][j] = a.compact_of[t[j]];
+      tet_slot[out] = static_cast<std::int32_t>(s);
+      compact_tet_[s] = static_cast<std::int32_t>(out++);
     }
-    tets.push_back(q);
-    tet_slot.push_back(static_cast<std::int32_t>(s));
-  }
+  });
+  // Incidence: cell i's tetrahedra as 4·tet + corner in increasing tet, per cell from the
+  // complex's own incidence (its simplices in any order, sorted here).
+  tet_start.resize(n + 1);
+  tet_start[0] = 0;
+  for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, n);
+    for (std::size_t i = r.begin; i < r.end; ++i)
+      tet_start[i + 1] = static_cast<std::int32_t>(k.incident(a.live[i]).size());
+  });
   for (std::size_t i = 0; i < n; ++i) tet_start[i + 1] += tet_start[i];
   cell_tets.resize(static_cast<std::size_t>(tet_start[n]));
-  fill_.assign(tet_start.begin(), tet_start.end() - 1);
-  for (std::size_t t = 0; t < tets.size(); ++t)
-    for (std::size_t j = 0; j < 4; ++j)
-      cell_tets[static_cast<std::size_t>(fill_[static_cast<std::size_t>(tets[t][j])]++)] =
-          static_cast<std::int32_t>(4 * t + j);
+  for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, n);
+    for (std::size_t i = r.begin; i < r.end; ++i) {
+      const CellIndex c = a.live[i];
+      std::int32_t* out = cell_tets.data() + tet_start[i];
+      std::int32_t m = 0;
+      for (SimplexIndex s : k.incident(c)) {
+        const Simplex& t = k.simplex(s);
+        const std::int32_t corner = t[0] == c ? 0 : t[1] == c ? 1 : t[2] == c ? 2 : 3;
+        out[m++] = 4 * compact_tet_[s] + corner;
+      }
+      std::sort(out, out + m);
+    }
+  });
 
   // Per cell: neighbours = the other corners of its tetrahedra (sorted, unique), in fixed
   // chunks of cells into per-chunk lists. On the boundary is read off the counts (the link of a
@@ -79,7 +107,13 @@ void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
           out.push_back(static_cast<std::int32_t>(v));
         }
       }
-      std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
+      // Insertion sort: a row is short (about 14), and mostly in order already.
+      for (std::size_t x = first + 1; x < out.size(); ++x) {
+        const std::int32_t v = out[x];
+        std::size_t y = x;
+        for (; y > first && out[y - 1] > v; --y) out[y] = out[y - 1];
+        out[y] = v;
+      }
       const auto valence = static_cast<std::int32_t>(out.size() - first);
       max_valence = std::max(max_valence, static_cast<int>(valence));
       a.row_start[i + 1] = valence;

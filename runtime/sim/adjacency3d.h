@@ -29,7 +29,8 @@ struct Adjacency3 {
   void build(const Complex& k, Adjacency& common, ChunkRunner* runner = nullptr);
 
  private:
-  std::vector<std::int32_t> fill_;                       // incidence cursors (scratch)
+  std::vector<std::size_t> chunk_live_;                  // live simplices before each slot chunk (scratch)
+  std::vector<std::int32_t> compact_tet_;                // per simplex slot, its index in tets (scratch)
   std::vector<std::vector<std::int32_t>> chunk_neighbours_;  // per cell chunk, its rows (scratch)
   std::vector<int> chunk_max_valence_;
   std::vector<std::int32_t> upper_;                      // per cell, its first edge (scratch)

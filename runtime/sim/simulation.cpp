@@ -180,23 +180,31 @@ bool Simulation::stage_kernel() {
     boundary_.resize(n);
     ids_.resize(n);
     nbr_begin_.resize(n + 1);
-    nbr_index_.clear();
     nbr_begin_[0] = 0;
-    size_t next = 0;  // next compact cell (live cells in slot order)
-    for (CellIndex c = 0; c < n; ++c) {
-      if (k.alive(c)) {
-        ids_[c] = k.id(c);
-        // adj_ is the 2D or the 3D (adjacency3d) connectivity: the same compact arrays.
-        const size_t i = next++;
-        boundary_[c] = adj_.on_boundary[i];
-        for (int32_t e = adj_.row_start[i]; e < adj_.row_start[i + 1]; ++e)
-          nbr_index_.push_back(static_cast<int32_t>(adj_.live[static_cast<size_t>(adj_.neighbour[static_cast<size_t>(e)])]));
-      } else {
+    // adj_ is the 2D or the 3D (adjacency3d) connectivity: the same compact arrays (live cells
+    // in slot order). Row lengths, their prefix sums, then the rows, in parallel.
+    auto compact = [&](size_t c) -> int32_t {
+      return c < adj_.compact_of.size() && k.alive(static_cast<CellIndex>(c)) ? adj_.compact_of[c] : -1;
+    };
+    each(pool_.get(), n, [&](size_t c) {
+      const int32_t i = compact(c);
+      nbr_begin_[c + 1] = i < 0 ? 0 : adj_.row_start[static_cast<size_t>(i) + 1] - adj_.row_start[static_cast<size_t>(i)];
+    });
+    for (size_t c = 0; c < n; ++c) nbr_begin_[c + 1] += nbr_begin_[c];
+    nbr_index_.resize(static_cast<size_t>(nbr_begin_[n]));
+    each(pool_.get(), n, [&](size_t c) {
+      const int32_t i = compact(c);
+      if (i < 0) {
         ids_[c] = 0;
         boundary_[c] = 0;
+        return;
       }
-      nbr_begin_[c + 1] = static_cast<int32_t>(nbr_index_.size());
-    }
+      ids_[c] = k.id(static_cast<CellIndex>(c));
+      boundary_[c] = adj_.on_boundary[static_cast<size_t>(i)];
+      int32_t* out = nbr_index_.data() + nbr_begin_[c];
+      for (int32_t e = adj_.row_start[static_cast<size_t>(i)]; e < adj_.row_start[static_cast<size_t>(i) + 1]; ++e)
+        *out++ = static_cast<int32_t>(adj_.live[static_cast<size_t>(adj_.neighbour[static_cast<size_t>(e)])]);
+    });
   }
   size_t P = genome_.proteins.size(), S = genome_.states.size(), G = genome_.genes.size(), F = genome_.fields.size();
   fit(gene_out_, G, n);

@@ -556,10 +556,11 @@ void Physics<Dim>::prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& c
     std::size_t entries = simplices;
     if (keyed) entries = static_cast<std::size_t>(*std::max_element(keys.begin(), keys.end())) + 1;
     rest_.resize(simplices);
-    if (keyed) rest_by_key_.resize(entries);
-    // New entries: NaN radii, never equal. Switching between keyed and unkeyed lists starts over.
+    // The cache, per key (or per position in the list): new entries have NaN radii, never
+    // equal. Switching between keyed and unkeyed lists starts over.
     if (keyed != rest_keyed_) rest_radii_.clear();
     rest_keyed_ = keyed;
+    rest_cache_.resize(entries);
     rest_radii_.resize(entries * C, std::numeric_limits<double>::quiet_NaN());
     for_chunks(runner, chunk_count(simplices), [&](std::size_t chunk) {
       const ChunkRange r = chunk_range(chunk, simplices);
@@ -571,11 +572,9 @@ void Physics<Dim>::prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& c
         for (int v = 0; v < C; ++v) same = same && key[v] == bodies.radius[simplex[v]];
         if (!same) {
           for (int v = 0; v < C; ++v) key[v] = bodies.radius[simplex[v]];
-          const double rest = rest_measure<Dim>(bodies, simplex);
-          if (keyed) rest_by_key_[at] = rest;
-          else rest_[s] = rest;
+          rest_cache_[at] = rest_measure<Dim>(bodies, simplex);
         }
-        if (keyed) rest_[s] = rest_by_key_[at];
+        rest_[s] = rest_cache_[at];
       }
     });
   }

@@ -136,9 +136,10 @@ class Physics {
   std::array<std::vector<double>, Dim> force_;
   std::vector<double> x_, x_next_;  // the positions, cell-major (Dim values per cell); see step()
   std::vector<double> rest_;  // preferred measure of every simplex (radii are fixed in a step)
-  std::vector<double> rest_radii_;  // per simplex (or key), its corners' radii when rest_ was computed
-  std::vector<double> rest_by_key_;  // with Connectivity::simplex_keys: the preferred measure per key
-  bool rest_keyed_ = false;          // whether rest_radii_ is per key
+  // The preferred-measure cache, per Connectivity::simplex_keys key (else per position in the
+  // list): each entry's measure and the corners' radii it was computed from.
+  std::vector<double> rest_cache_, rest_radii_;
+  bool rest_keyed_ = false;  // whether the cache is per key
   std::vector<double> row_;   // per-cell sums of the elements' largest Hessian eigenvalues
   std::vector<double> block_;  // 3D: per cell its row B_i of the block Gershgorin bound
   std::vector<double> corner_block_;   // 3D: per simplex corner its part of B_i (element_pass())

@@ -173,7 +173,7 @@ bool Simulation::stage_kernel() {
   });
   // The cells' volumes only for a genome that reads `volume` (two passes over the simplices).
   if (genome_.reads_volume) accumulate_cell_volumes(volume_, simplex_share_);
-  else volume_.assign(n, 0.0);
+  else volume_.resize(n);  // zeros: never written
   const uint64_t connectivity = adjacency_version_ + adjacency3_version_;  // either one's rebuilds
   if (kernel_adjacency_ != connectivity || nbr_begin_.size() != n + 1) {
     kernel_adjacency_ = connectivity;

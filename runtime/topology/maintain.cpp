@@ -29,7 +29,6 @@ double min_angle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen
   return std::min({angle_at(a, b, c), angle_at(b, c, a), angle_at(c, a, b)});
 }
 
-// Product of the two largest of three squared lengths.
 // The product of the two largest of three non-negative numbers: the largest pairwise product
 // (the same product, bit for bit, as choosing the pair), without data-dependent branches.
 double two_longest(double l0, double l1, double l2) {

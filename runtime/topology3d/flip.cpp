@@ -49,6 +49,16 @@ double min_normal_dot(const Complex& k, SimplexIndex s) {
 
 double angle_of_dot(double dot) { return M_PI - std::acos(std::clamp(dot, -1.0, 1.0)); }
 
+// Whether replacing the boundary edge ab, between the boundary faces (a, b, x) and (a, b, y)
+// with outward normals nx and ny, by the edge xy adds the tetrahedron (a, b, x, y) to the
+// region: unless the surface is convex at ab (each face's far corner below the other's plane),
+// in which case the region gives it up.
+bool gains_space(const Complex& k, CellIndex a, CellIndex, CellIndex x, CellIndex y, const Eigen::Vector3d& nx,
+                 const Eigen::Vector3d& ny) {
+  const Eigen::Vector3d pa = pos(k, a);
+  return !(nx.dot(pos(k, y) - pa) < 0 && ny.dot(pos(k, x) - pa) < 0);
+}
+
 }  // namespace
 
 double min_dihedral(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
@@ -186,7 +196,7 @@ bool plan_flip44(const Complex& k, CellIndex a, CellIndex b, CellIndex x, Flip& 
   return all_well_shaped(k, out);
 }
 
-bool plan_flip22(const Complex& k, CellIndex a, CellIndex b, Flip& out) {
+bool plan_flip22(const Complex& k, CellIndex a, CellIndex b, Flip& out, Space* space) {
   thread_local std::vector<CellIndex> ring;
   thread_local std::vector<SimplexIndex> tets;
   bool closed;
@@ -200,6 +210,7 @@ bool plan_flip22(const Complex& k, CellIndex a, CellIndex b, Flip& out) {
   };
   Eigen::Vector3d n0 = outward(x0), n2 = outward(x2);
   if (!(n0.dot(n2) > std::cos(kMaxBoundaryFlipDeg * M_PI / 180) * n0.norm() * n2.norm())) return false;
+  if (space && gains_space(k, a, b, x0, x2, n0, n2) && space->occupied({a, b, x0, x2})) return false;
   out = Flip{};
   out.removed[0] = tets[0];
   out.removed[1] = tets[1];
@@ -214,14 +225,16 @@ namespace {
 
 // plan_edge_removal on the ring edge_ring() gave for ab.
 bool plan_edge_removal(const Complex& k, CellIndex a, CellIndex b, const std::vector<CellIndex>& ring,
-                       const std::vector<SimplexIndex>& tets, bool closed, Flip& out, double max_boundary_deg) {
+                       const std::vector<SimplexIndex>& tets, bool closed, Flip& out, double max_boundary_deg,
+                       Space* space) {
   const int m = int(ring.size());
   if (m < 3 || m > kMaxEdgeRing) return false;
   if (!closed) {
     // The boundary faces (a, b, x0) and (a, b, x(m-1)) become (a, x0, x(m-1)) and (b, ...): only
     // when their outward normals are within max_boundary_deg, and x0 x(m-1) is a new edge.
+    // With `space`, a bend that adds the tetrahedron (a, b, x0, x(m-1)) only when it holds no cell.
     if (k.adjacent(ring[0], ring[m - 1])) return false;
-    if (max_boundary_deg < 180) {
+    if (max_boundary_deg < 180 || space) {
       const Eigen::Vector3d pa = pos(k, a), pb = pos(k, b);
       // Face (a, b, x) points away from the other ring cell of its tetrahedron.
       auto outward = [&](CellIndex x, CellIndex inner) {
@@ -229,7 +242,10 @@ bool plan_edge_removal(const Complex& k, CellIndex a, CellIndex b, const std::ve
         return Eigen::Vector3d(n.dot(pos(k, inner) - pa) > 0 ? -n : n);
       };
       const Eigen::Vector3d n0 = outward(ring[0], ring[1]), n1 = outward(ring[m - 1], ring[m - 2]);
-      if (!(n0.dot(n1) > std::cos(max_boundary_deg * M_PI / 180) * n0.norm() * n1.norm())) return false;
+      if (max_boundary_deg < 180 && !(n0.dot(n1) > std::cos(max_boundary_deg * M_PI / 180) * n0.norm() * n1.norm()))
+        return false;
+      if (space && gains_space(k, a, b, ring[0], ring[m - 1], n0, n1) && space->occupied({a, b, ring[0], ring[m - 1]}))
+        return false;
     }
   }
   if (closed && m == 3) {
@@ -292,12 +308,12 @@ bool plan_edge_removal(const Complex& k, CellIndex a, CellIndex b, const std::ve
 
 }  // namespace
 
-bool plan_edge_removal(const Complex& k, CellIndex a, CellIndex b, Flip& out, double max_boundary_deg) {
+bool plan_edge_removal(const Complex& k, CellIndex a, CellIndex b, Flip& out, double max_boundary_deg, Space* space) {
   thread_local std::vector<CellIndex> ring;
   thread_local std::vector<SimplexIndex> tets;
   bool closed;
   if (!edge_ring(k, a, b, ring, tets, closed)) return false;
-  return plan_edge_removal(k, a, b, ring, tets, closed, out, max_boundary_deg);
+  return plan_edge_removal(k, a, b, ring, tets, closed, out, max_boundary_deg, space);
 }
 
 void apply(Complex& k, const Flip& f) {
@@ -340,9 +356,9 @@ constexpr int kEdges[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
 
 // Every flip that removes tetrahedron s: 2-3 on its faces; 3-2, 4-4, 2-2 and edge removal
 // (interior rings of 5 to kMaxEdgeRing) on its edges. Calls visit(flip) for each valid one;
-// stops when visit returns true.
+// stops when visit returns true. With `space`, no boundary flip takes in space holding a cell.
 template <class Visit>
-bool for_each_flip_of(const Complex& k, SimplexIndex s, Visit&& visit) {
+bool for_each_flip_of(const Complex& k, SimplexIndex s, Space* space, Visit&& visit) {
   const Simplex t = k.simplex(s);
   Flip f;
   for (int skip = 0; skip < 4; ++skip) {
@@ -359,7 +375,7 @@ bool for_each_flip_of(const Complex& k, SimplexIndex s, Visit&& visit) {
     bool closed;
     if (!edge_ring(k, a, b, ring, tets, closed)) continue;
     if (!closed) {
-      if (ring.size() == 3 && plan_flip22(k, a, b, f) && visit(f)) return true;
+      if (ring.size() == 3 && plan_flip22(k, a, b, f, space) && visit(f)) return true;
       continue;
     }
     if (ring.size() == 3 && plan_flip32(k, a, b, f) && visit(f)) return true;
@@ -368,7 +384,7 @@ bool for_each_flip_of(const Complex& k, SimplexIndex s, Visit&& visit) {
       if (plan_flip44(k, a, b, r0, f) && visit(f)) return true;
       if (plan_flip44(k, a, b, r1, f) && visit(f)) return true;
     }
-    if (ring.size() >= 5 && plan_edge_removal(k, a, b, ring, tets, closed, f, kMaxBoundaryFlipDeg) && visit(f))
+    if (ring.size() >= 5 && plan_edge_removal(k, a, b, ring, tets, closed, f, kMaxBoundaryFlipDeg, space) && visit(f))
       return true;
   }
   return false;
@@ -454,15 +470,16 @@ bool remove_surface_tet(Complex& k, SimplexIndex s) {
 }
 
 // An edge removal on a boundary edge of s whatever the surface's bend there (for a tetrahedron
-// physics turned over, which has bent the surface already).
-bool surface_flip_of(const Complex& k, SimplexIndex s, Flip& out) {
+// physics turned over, which has bent the surface already), except where it would take in
+// space holding a cell.
+bool surface_flip_of(const Complex& k, SimplexIndex s, Space& space, Flip& out) {
   const Simplex t = k.simplex(s);
   thread_local std::vector<CellIndex> ring;
   thread_local std::vector<SimplexIndex> tets;
   for (const auto& e : kEdges) {
     bool closed;
     if (!edge_ring(k, t[e[0]], t[e[1]], ring, tets, closed) || closed) continue;
-    if (plan_edge_removal(k, t[e[0]], t[e[1]], ring, tets, closed, out, 180)) return true;
+    if (plan_edge_removal(k, t[e[0]], t[e[1]], ring, tets, closed, out, 180, &space)) return true;
   }
   return false;
 }
@@ -470,6 +487,7 @@ bool surface_flip_of(const Complex& k, SimplexIndex s, Flip& out) {
 }  // namespace
 
 int repair_inverted(Complex& k, int max_passes, ChunkRunner* runner) {
+  Space space(k);  // (no cell moves here)
   std::vector<SimplexIndex> bad;
   // In slot order, from fixed chunks of slots (each lists its own; concatenated in order).
   thread_local std::vector<std::vector<SimplexIndex>> chunk_bad;
@@ -492,9 +510,9 @@ int repair_inverted(Complex& k, int max_passes, ChunkRunner* runner) {
     for (SimplexIndex s : bad) {
       if (!k.simplex_alive(s) || detail::well_shaped(k, k.simplex(s))) continue;
       Flip chosen;
-      if (for_each_flip_of(k, s, [&](const Flip& f) { return chosen = f, true; }))
+      if (for_each_flip_of(k, s, &space, [&](const Flip& f) { return chosen = f, true; }))
         apply(k, chosen);
-      else if (surface_flip_of(k, s, chosen))
+      else if (surface_flip_of(k, s, space, chosen))
         apply(k, chosen);
       else
         remove_surface_tet(k, s);
@@ -521,6 +539,7 @@ QualityStats measure_quality(const Complex& k, double threshold_deg) {
 
 QualityStats improve_quality(Complex& k, const QualityOptions& o) {
   QualityStats st;
+  Space space(k);  // for the flip passes (the smoothing after them moves cells)
   const double poor_dot = -std::cos(o.min_dihedral_deg * M_PI / 180);  // below: a poor tetrahedron
   thread_local std::vector<SimplexIndex> poor, fresh;
   // Tetrahedra the flips of a pass create: a later pass looks only at those (a poor tetrahedron
@@ -569,7 +588,7 @@ QualityStats improve_quality(Complex& k, const QualityOptions& o) {
       Flip best;
       double best_gain = 1e-3;  // in dot units: about 1e-3 / sin(angle) radians
       bool found = false;
-      for_each_flip_of(k, s, [&](const Flip& f) {
+      for_each_flip_of(k, s, &space, [&](const Flip& f) {
         double gain = flip_quality_added(k, f) - flip_quality_removed(k, f);
         if (gain > best_gain) best = f, best_gain = gain, found = true;
         return false;
@@ -708,7 +727,7 @@ double move(Complex& k, CellIndex c, const Eigen::Vector3d& direction, double di
         if (flip32(k, f[i], f[(i + 1) % 3])) return true;
     }
     for (SimplexIndex s : flattened) {
-      const bool done = for_each_flip_of(k, s, [&](const Flip& f) {
+      const bool done = for_each_flip_of(k, s, nullptr, [&](const Flip& f) {
         for (int a = 0; a < f.n_added; ++a) {
           const Simplex& u = f.added[a];
           if (std::find(u.begin(), u.end(), c) != u.end() && !shaped_with_c_at(u, p)) return false;

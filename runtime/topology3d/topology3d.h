@@ -10,6 +10,8 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <cstdint>
+#include <vector>
 
 namespace sds::topo3d {
 
@@ -26,6 +28,30 @@ bool well_shaped(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen
 double min_dihedral(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
                     const Eigen::Vector3d& d);
 double min_dihedral(const Complex& k, SimplexIndex s);
+
+// --- space ---
+// The live cells' positions in a uniform grid, for the question a flip that enlarges the tissue
+// must ask: does the space it takes in hold a cell (of another part of the organism, across a
+// crease)? Built on the first query from the positions then, so it stays right while no cell
+// moves, appears or dies (the flip passes that consult it change only tetrahedra).
+class Space {
+ public:
+  explicit Space(const Complex& k) : k_(&k) {}
+  // Whether a live cell of another part lies strictly inside tetrahedron t (either orientation;
+  // a flat t holds nothing): one that is neither a corner of t nor adjacent to one, as the
+  // collision detector counts penetration (a neighbour inside is a local fold).
+  bool occupied(const Simplex& t);
+
+ private:
+  void build();
+  const Complex* k_;
+  bool built_ = false;
+  double h_ = 1;                      // grid spacing
+  Eigen::Vector3d lo_{0, 0, 0};       // the grid's corner
+  std::array<std::int64_t, 3> dims_{};  // grid cells per axis
+  std::vector<std::int32_t> start_;     // CSR over grid cells (x fastest) of `cells_`
+  std::vector<CellIndex> cells_;
+};
 
 // --- bistellar flips ---
 // The largest ring an edge removal takes (plan_edge_removal): it removes that many tetrahedra
@@ -53,7 +79,10 @@ bool plan_flip44(const Complex& k, CellIndex a, CellIndex b, CellIndex x, Flip& 
 // faces are nearly coplanar (outward normals within kMaxBoundaryFlipDeg), so the surface keeps
 // its shape. Refused when x0x2 is already an edge or a result is not well shaped.
 inline constexpr double kMaxBoundaryFlipDeg = 10.0;
-bool plan_flip22(const Complex& k, CellIndex a, CellIndex b, Flip& out);
+// With `space`, also refused where the surface is concave at ab: the region then gains the
+// tetrahedron (a, b, x0, x2) outside the tissue, and a cell in it (a part pressed into a
+// crease) would end up inside the tissue.
+bool plan_flip22(const Complex& k, CellIndex a, CellIndex b, Flip& out, Space* space = nullptr);
 // Edge removal (Shewchuk 2002, "Two discrete optimization algorithms for the topological
 // improvement of tetrahedral meshes"): the interior edge ab with a ring x0..x(m-1) of m tetrahedra
 // (3 <= m <= kMaxEdgeRing) is replaced by a triangulation T of the ring polygon, each triangle t
@@ -65,8 +94,11 @@ bool plan_flip22(const Complex& k, CellIndex a, CellIndex b, Flip& out);
 // A boundary edge ab (its ring a path x0..x(m-1), m − 1 tetrahedra) is removed the same way,
 // the polygon closed by the new edge x0 x(m-1); the boundary faces (a, b, x0) and (a, b, x(m-1))
 // become (a, x0, x(m-1)) and (b, x0, x(m-1)), so only when their outward normals are within
-// max_boundary_deg (the 2-2 flip is m = 3).
-bool plan_edge_removal(const Complex& k, CellIndex a, CellIndex b, Flip& out, double max_boundary_deg = kMaxBoundaryFlipDeg);
+// max_boundary_deg (the 2-2 flip is m = 3). The region gains (at a concave bend) or loses (at a
+// convex one) the tetrahedron (a, b, x0, x(m-1)); with `space`, a gain is refused when that
+// tetrahedron holds a cell.
+bool plan_edge_removal(const Complex& k, CellIndex a, CellIndex b, Flip& out, double max_boundary_deg = kMaxBoundaryFlipDeg,
+                       Space* space = nullptr);
 void apply(Complex& k, const Flip& f);
 bool flip23(Complex& k, CellIndex a, CellIndex b, CellIndex c);
 bool flip32(Complex& k, CellIndex a, CellIndex b);

@@ -283,6 +283,70 @@ TEST_CASE("edge removal on the boundary: where the surface is flat, or anywhere 
   CHECK(!topo3d::plan_edge_removal(reflex, 0, 1, f));
 }
 
+TEST_CASE("a boundary flip that would take in a crease holding another part is refused", "[runtime3d][flip]") {
+  // Another part of the organism (a lone tetrahedron) with a corner at `at`.
+  auto with_part = [](Complex k, const Eigen::Vector3d& at) {
+    const auto first = CellIndex(k.cell_slots());
+    add(k, at.x(), at.y(), at.z());
+    add(k, at.x() + 2, at.y() - 2, at.z() + 0.5);
+    add(k, at.x() + 2, at.y() - 1, at.z() - 0.5);
+    add(k, at.x() + 1, at.y() - 2, at.z());
+    add_tet(k, first, CellIndex(first + 1), CellIndex(first + 2), CellIndex(first + 3));
+    return k;
+  };
+  topo3d::Flip f;
+  // A crease of 270 degrees around ab (tissue from angle 0 to 270): removing ab adds the
+  // tetrahedron (a, b, x0, x4) over the notch between 270 and 360 degrees.
+  const Complex crease = edge_star(5, true, 270);
+  {
+    Complex k = with_part(crease, {0.3, -0.3, 0});  // a cell in the notch
+    REQUIRE_VALID(k);
+    topo3d::Space space(k);
+    CHECK(space.occupied({0, 1, 2, 6}));
+    CHECK(!topo3d::plan_edge_removal(k, 0, 1, f, 180, &space));
+    REQUIRE(topo3d::plan_edge_removal(k, 0, 1, f, 180));  // (without the question it is done)
+  }
+  {
+    Complex k = with_part(crease, {1.5, -1.5, 0});  // the part nearby, outside the notch
+    REQUIRE_VALID(k);
+    topo3d::Space space(k);
+    CHECK(!space.occupied({0, 1, 2, 6}));
+    REQUIRE(topo3d::plan_edge_removal(k, 0, 1, f, 180, &space));
+    const double before = total_volume(k);
+    topo3d::apply(k, f);
+    REQUIRE_VALID(k);
+    CHECK(total_volume(k) > before);  // a concave bend takes the notch in
+  }
+  {
+    // A convex bend gives its tetrahedron up (the region shrinks): never asked.
+    Complex k = with_part(edge_star(5, true, 60), {0.3, -0.3, 0});
+    REQUIRE_VALID(k);
+    topo3d::Space space(k);
+    REQUIRE(topo3d::plan_edge_removal(k, 0, 1, f, 180, &space));
+  }
+  {
+    // A neighbour of a corner inside is a local fold, not another part: the ring cell x2 moved
+    // into the notch's space does not count.
+    Complex k = edge_star(5, true, 270);
+    k.pos3(4) = Eigen::Vector3d(0.3, -0.3, 0);
+    topo3d::Space moved(k);
+    CHECK(!moved.occupied({0, 1, 2, 6}));
+  }
+  {
+    // The 2-2 flip at a concave bend of 5 degrees (within its near-flat limit) adds the sliver
+    // (a, b, x0, x2): refused when a cell of another part is in it.
+    const Complex shallow = edge_star(3, true, 185);
+    Complex k = with_part(shallow, {0, -0.02, 0});
+    REQUIRE_VALID(k);
+    topo3d::Space space(k);
+    CHECK(!topo3d::plan_flip22(k, 0, 1, f, &space));
+    CHECK(topo3d::plan_flip22(k, 0, 1, f));
+    Complex clear = with_part(shallow, {0, -1, 0});
+    topo3d::Space empty(clear);
+    CHECK(topo3d::plan_flip22(clear, 0, 1, f, &empty));
+  }
+}
+
 TEST_CASE("repair_inverted lets a cell pushed out through the surface join it", "[runtime3d][flip]") {
   // The octahedron's centre pushed through its face (1, 2, 5): that tetrahedron turns over, no
   // flip has well-shaped results, and removing it makes the centre a boundary cell.

@@ -8,6 +8,7 @@ option(SDS_BUILD_TESTS "Build the test suite" ON)
 option(SDS_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(SDS_HEAVY_VALIDATION "Validate every invariant after every operation" OFF)
 option(SDS_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(SDS_NATIVE "Compile for this machine's processor (-march=native): wider vector instructions, not portable to older processors" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -18,6 +19,17 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 add_compile_options(-Wall -Wextra)
+# Results must not depend on the instruction set the compiler targets: no multiply-add is fused
+# unless the source asks for it, so a native build computes the same bits as a generic one
+# (checked: every example's state hash is the same either way).
+add_compile_options(-ffp-contract=off)
+if(SDS_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native SDS_HAS_MARCH_NATIVE)
+  if(SDS_HAS_MARCH_NATIVE)
+    add_compile_options(-march=native)
+  endif()
+endif()
 if(SDS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)

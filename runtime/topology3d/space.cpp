@@ -59,7 +59,10 @@ bool Space::occupied(const Simplex& t) {
   if (!built_) build();
   const Complex& k = *k_;
   Eigen::Vector3d p[4];
-  for (int i = 0; i < 4; ++i) p[i] = detail::pos(k, t[i]);
+  for (int i = 0; i < 4; ++i) {
+    p[i] = detail::pos(k, t[i]);
+    if (!p[i].allFinite()) return false;  // (no interior to speak of)
+  }
   auto orient = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, const Eigen::Vector3d& d) {
     return (b - a).cross(c - a).dot(d - a);
   };

@@ -66,23 +66,28 @@ void Diffuser::step(const Operator& op, std::span<const System> systems, double 
   const std::size_t chunks = chunk_count(n);
   const double rows = static_cast<double>(n), entries = static_cast<double>(op.row_start[op.cells]);
   const double csr = 4 * rows + 12 * entries + 8 * rows;  // row_start, neighbour + weight, volume
-  // p[i] = value(i) clamped to [0, 1], in chunks; returns how many values were clamped.
-  partial_.resize(chunks);
-  auto store_clamped = [&](double* p, auto&& value) {
+  // p[i] = value(i) clamped to [0, 1], in chunks; sets how many values were clamped and how
+  // many are NaN (which the clamp keeps, and counts as clamped). Its per-chunk counts have
+  // their own array: partial_ holds every job's sums side by side, and the jobs are stored one
+  // after another from them.
+  clamp_partial_.resize(chunks);
+  auto store_clamped = [&](double* p, StepReport& report, auto&& value) {
     for_chunks(runner, chunks, [&](std::size_t c) {
       const ChunkRange range = chunk_range(c, n);
-      int clamped = 0;
+      int clamped = 0, nan = 0;
       for (std::size_t i = range.begin; i < range.end; ++i) {
         const double v = value(i);
         const double kept = std::clamp(v, 0.0, 1.0);
         clamped += kept != v;
+        nan += kept != kept;
         p[i] = kept;
       }
-      partial_[c][0] = clamped;
+      clamp_partial_[c] = {clamped, nan};
     });
-    double s = 0;
-    for (std::size_t c = 0; c < chunks; ++c) s += partial_[c][0];
-    return static_cast<int>(s);
+    int s = 0, nan = 0;
+    for (std::size_t c = 0; c < chunks; ++c) s += clamp_partial_[c][0], nan += clamp_partial_[c][1];
+    report.clamped_cells = s;
+    report.non_finite_cells = nan;
   };
 
   std::vector<Job>& jobs = jobs_;
@@ -100,8 +105,7 @@ void Diffuser::step(const Operator& op, std::span<const System> systems, double 
       // Nothing moves between cells: the system is diagonal, (1 + dt C) P_new = P_old + dt s,
       // and solved exactly cell by cell (no iteration; with C = 0 the amount is kept exactly).
       double* p = sys.p.data();
-      report.clamped_cells =
-          store_clamped(p, [&](std::size_t i) { return (p[i] + (source ? dt * source[i] : 0.0)) / keep; });
+      store_clamped(p, report, [&](std::size_t i) { return (p[i] + (source ? dt * source[i] : 0.0)) / keep; });
       report.bytes = static_cast<double>((source ? 24 : 16) * n);  // p in (+ source), p out
       continue;
     }
@@ -274,7 +278,7 @@ void Diffuser::step(const Operator& op, std::span<const System> systems, double 
     const double delta = (target - amount) / volume;
     report.mass_fix = target != 0 ? std::abs(target - amount) / std::abs(target) : 0.0;
     const double* x = j.x;
-    report.clamped_cells = store_clamped(j.p, [&](std::size_t i) { return x[i] + delta; });
+    store_clamped(j.p, report, [&](std::size_t i) { return x[i] + delta; });
   }
 }
 

@@ -102,6 +102,7 @@ struct StepReport {
   double residual = 0;      // relative residual |A p − b| / |b| at exit
   double mass_fix = 0;      // relative amount correction applied after the solve (see .cpp)
   int clamped_cells = 0;    // cells whose value was clamped to [0,1]
+  int non_finite_cells = 0; // cells whose value is NaN (clamping leaves it; told in the same pass)
   // Memory traffic of the solve as implemented: every array each pass reads or writes, once
   // per pass (a chunk's neighbour gathers are taken as cache hits, writes counted once, as
   // STREAM counts them); for comparing the solver's bytes/s with the machine's bandwidth.
@@ -173,6 +174,7 @@ class Diffuser {
   std::vector<Job> jobs_;  // this call's iterative systems; `active_`, `still_`: those iterating
   std::vector<Job*> active_, still_;
   std::vector<std::array<double, 4>> partial_;  // per system and row chunk
+  std::vector<std::array<int, 2>> clamp_partial_;  // per row chunk: values clamped, NaN
 };
 
 }  // namespace sds::diffusion

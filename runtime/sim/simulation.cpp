@@ -324,12 +324,19 @@ bool Simulation::stage_proteins() {
     std::vector<double>& last = protein_last_[p];
     last.resize(k.cell_slots());
     const std::vector<double>& rate = rate_[p];
-    const size_t bad = first_where(pool_.get(), k.cell_slots(), [&](size_t c) {
-      return !std::isfinite(rate[c]) && k.alive(static_cast<CellIndex>(c));
-    });
-    if (bad < k.cell_slots())
+    // The first live cell with a non-finite rate fails the stage (looked for only when the pass
+    // that reads the rates saw one).
+    auto bad_rate = [&] {
+      const size_t bad = first_where(pool_.get(), k.cell_slots(), [&](size_t c) {
+        return !std::isfinite(rate[c]) && k.alive(static_cast<CellIndex>(c));
+      });
       return fail("proteins", "protein '" + spec.name + "' has a non-finite rate", static_cast<int64_t>(bad));
+    };
     if (spec.diffusion == 0 && spec.decay == 0) {
+      const size_t bad = first_where(pool_.get(), k.cell_slots(), [&](size_t c) {
+        return !std::isfinite(rate[c]) && k.alive(static_cast<CellIndex>(c));
+      });
+      if (bad < k.cell_slots()) return bad_rate();
       each(pool_.get(), k.cell_slots(), [&](size_t c) {
         if (k.alive(static_cast<CellIndex>(c))) P[c] = std::min(1.0, std::max(0.0, P[c] + dt * rate[c]));
       });
@@ -340,12 +347,21 @@ bool Simulation::stage_proteins() {
     value.resize(n);
     crate.resize(n);
     guess.resize(iterative ? n : 0);
-    each(pool_.get(), n, [&](size_t i) {
-      const CellIndex c = adj_.live[i];
-      value[i] = P[c];
-      crate[i] = rate[c];
-      if (iterative) guess[i] = protein_last_id_[c] == k.id(c) ? 2 * P[c] - last[c] : P[c];
+    const size_t chunks = chunk_count(n);
+    chunk_flags_.assign(chunks, 0);
+    for_chunks(pool_.get(), chunks, [&](size_t chunk) {
+      const ChunkRange r = chunk_range(chunk, n);
+      bool finite = true;
+      for (size_t i = r.begin; i < r.end; ++i) {
+        const CellIndex c = adj_.live[i];
+        value[i] = P[c];
+        crate[i] = rate[c];
+        finite &= std::isfinite(rate[c]);
+        if (iterative) guess[i] = protein_last_id_[c] == k.id(c) ? 2 * P[c] - last[c] : P[c];
+      }
+      chunk_flags_[chunk] = !finite;
     });
+    if (std::find(chunk_flags_.begin(), chunk_flags_.end(), 1) != chunk_flags_.end()) return bad_rate();
     systems_.push_back({value, crate, {spec.diffusion, spec.decay}, guess});
     system_protein_.push_back(p);
   }
@@ -364,10 +380,11 @@ bool Simulation::stage_proteins() {
     diffusion_stats_.worst_residual = std::max(diffusion_stats_.worst_residual, report.residual);
     if (!(report.residual <= DiffusionStats::kUnconverged)) ++diffusion_stats_.unconverged;
     const std::vector<double>& value = cvalue_[p];
-    const size_t bad_value = first_where(pool_.get(), n, [&](size_t i) { return !std::isfinite(value[i]); });
-    if (bad_value < n)
+    if (report.non_finite_cells > 0) {  // (the solver's values are clamped: only NaN is not finite)
+      const size_t bad_value = first_where(pool_.get(), n, [&](size_t i) { return !std::isfinite(value[i]); });
       return fail("proteins", "protein '" + genome_.proteins[p].name + "' became non-finite in diffusion",
                   adj_.live[bad_value]);
+    }
     std::vector<double>& P = org_.protein[p];
     std::vector<double>& last = protein_last_[p];
     each(pool_.get(), n, [&](size_t i) {

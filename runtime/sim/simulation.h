@@ -235,7 +235,7 @@ class Simulation {
   std::vector<double> cz_, cvz_, cfz_;
   std::vector<SimplexIndex> bad_tets_;
   diffusion::OperatorScratch3 operator3_scratch_;  // update_operator_3d's per-tetrahedron weights
-  std::vector<uint8_t> chunk_flags_;                // stage_mesh_3d: chunks holding an inverted tetrahedron
+  std::vector<uint8_t> chunk_flags_;                // per chunk: stage_mesh_3d, an inverted tetrahedron; stage_proteins, a non-finite rate
   uint64_t adjacency3_version_ = 0;                 // rebuilds of adj3_ (collision's Mesh3::topology)
   // --- end 3D ---
 };

@@ -245,8 +245,12 @@ TEST_CASE("Solver effort on a 200 x 200 grid (printed, not timed)", "[sim][diffu
 TEST_CASE("A joint solve of several proteins gives each one's own solve, to the bit", "[sim][diffusion]") {
   // Proteins of different D and C on one operator, with sources, first iterates and one that
   // decays without diffusing, solved together (including more than one group of jobs) and
-  // one at a time: the values, iteration counts, residuals and clamps must be identical.
-  const test::Mesh2 m = test::grid(30, 20, 0.5, 0.35, 7);
+  // one at a time: the values, iteration counts, residuals and clamps must be identical. On a
+  // small mesh (one row chunk) and on one of several chunks (the per-chunk partial sums of
+  // different proteins side by side).
+  const int rows = GENERATE(20, 80);
+  const test::Mesh2 m = test::grid(30 * rows / 20, rows, 0.5, 0.35, 7);
+  REQUIRE((rows == 20) == (chunk_count(std::size_t(m.x.size())) == 1));
   const Operator op = operator_of(m);
   const int n = op.cells;
   const Protein kinds[] = {{1.0, 0.05}, {0.05, 0.2}, {0.0, 0.2}, {30.0, 0.0}, {1e-3, 1.0}};
@@ -285,6 +289,21 @@ TEST_CASE("A joint solve of several proteins gives each one's own solve, to the 
 }
 
 extern std::atomic<long> g_allocations;  // tests/collision/alloc_count.cpp
+
+TEST_CASE("The solve reports NaN values (which the clamp keeps) in its store pass", "[sim][diffusion]") {
+  const test::Mesh2 m = test::grid(90, 60, 0.5, 0.35, 3);  // several row chunks
+  const Operator op = operator_of(m);
+  for (const Protein kind : {Protein{0.5, 0.1}, Protein{0.0, 0.1}}) {
+    INFO("diffusion " << kind.diffusion);
+    std::vector<double> p = random_field(op.cells, 5), source(static_cast<std::size_t>(op.cells), 0.0);
+    Diffuser d;
+    CHECK(d.step(op, p, source, kind, 0.1).non_finite_cells == 0);
+    source[100] = std::nan("");
+    const diffusion::StepReport r = d.step(op, p, source, kind, 0.1);
+    CHECK(r.non_finite_cells > 0);
+    CHECK(std::isnan(p[100]));
+  }
+}
 
 TEST_CASE("A warm Diffuser's joint solve does not allocate", "[sim][diffusion]") {
   const test::Mesh2 m = test::grid(20, 12, 0.5, 0.35, 9);

@@ -381,22 +381,27 @@ TEST_CASE("An exception in a chunk reaches the caller after every thread stopped
 }
 
 namespace {
-// Nothing but a protein diffusing: no production, growth, movement or action.
-void diffusion_only_kernel(const SdsCells*, const SdsGlobals*, const SdsOutputs* o, int64_t begin, int64_t end) {
-  for (int64_t i = begin; i < end; ++i) {
-    o->gene_activity[0][i] = 0;
-    o->protein_rate[0][i] = 0;
-    o->growth[i] = 0;
-    o->move_x[i] = o->move_y[i] = o->move_z[i] = 0;
-    o->divide[i] = 0;
-    o->divide_x[i] = o->divide_y[i] = o->divide_z[i] = 0;
-    o->die[i] = 0;
-    o->become[i] = -1;
-    o->state_value[0][i] = 0;
-    o->state_set[0][i] = 0;
-    o->protein_value[0][i] = 0;
-    o->protein_set[0][i] = 0;
+// Cell i does nothing: no production (of `proteins` proteins), growth, movement or action.
+void idle(const SdsOutputs* o, int64_t i, int proteins) {
+  o->gene_activity[0][i] = 0;
+  for (int p = 0; p < proteins; ++p) {
+    o->protein_rate[p][i] = 0;
+    o->protein_value[p][i] = 0;
+    o->protein_set[p][i] = 0;
   }
+  o->growth[i] = 0;
+  o->move_x[i] = o->move_y[i] = o->move_z[i] = 0;
+  o->divide[i] = 0;
+  o->divide_x[i] = o->divide_y[i] = o->divide_z[i] = 0;
+  o->die[i] = 0;
+  o->become[i] = -1;
+  o->state_value[0][i] = 0;
+  o->state_set[0][i] = 0;
+}
+
+// Nothing but a protein diffusing.
+void diffusion_only_kernel(const SdsCells*, const SdsGlobals*, const SdsOutputs* o, int64_t begin, int64_t end) {
+  for (int64_t i = begin; i < end; ++i) idle(o, i, 1);
 }
 }  // namespace
 
@@ -420,6 +425,73 @@ TEST_CASE("protein_amount (stats.csv's totals) is the amount pure diffusion cons
   for (CellIndex c : done.organism().complex.cells())
     reached += done.organism().complex.position_data(c)[0] > -2.5 && done.organism().protein[0][c] > 1e-3;
   CHECK(reached > 5);
+}
+
+namespace {
+// Two proteins that only diffuse (rates 0); with g_nan_protein 0 or 1, that protein's rate is
+// NaN in the cells whose id ends in 999.
+int g_nan_protein = -1;
+void two_protein_kernel(const SdsCells* c, const SdsGlobals*, const SdsOutputs* o, int64_t begin, int64_t end) {
+  for (int64_t i = begin; i < end; ++i) {
+    idle(o, i, 2);
+    if (g_nan_protein >= 0 && c->id[i] % 1000 == 999) o->protein_rate[g_nan_protein][i] = std::nan("");
+  }
+}
+
+Simulation two_protein_simulation(double d0, double c0, double d1, double c1) {
+  GenomeSpec g = test_genome();
+  g.kernel = two_protein_kernel;
+  g.proteins = {{"A", d0, c0}, {"B", d1, c1}};
+  g.spring = 0;
+  g.volume = 0;
+  Organism o(mesh::disk_embryo(40, 1.0, 0.1, 5));
+  o.resize(2, 1, 1);
+  for (CellIndex c : o.complex.cells()) {
+    const double x = o.complex.position_data(c)[0];
+    o.protein[0][c] = x < -10 ? 1.0 : 0.0;
+    o.protein[1][c] = x > 10 ? 0.8 : 0.0;
+    o.mass[c] = cell_mass(2, o.complex.radius(c));
+  }
+  return Simulation(g, std::move(o), 2);
+}
+}  // namespace
+
+TEST_CASE("Two proteins solved together on an organism of several row chunks each keep their amount",
+          "[sim][step][diffusion]") {
+  // Over 4096 cells the solver's per-chunk sums of the proteins lie side by side: each
+  // protein's amount correction must come from its own (it once came partly from the clamp
+  // counts of the protein stored before it: the second protein was shifted and clamped).
+  Simulation sim = two_protein_simulation(0.5, 0.0, 0.2, 0.0);
+  REQUIRE(sim.step());
+  const Simulation& s = sim;
+  REQUIRE(chunk_count(s.organism().complex.cell_count()) > 1);
+  const double a = sim.protein_amount(0), b = sim.protein_amount(1);
+  REQUIRE(a > 10);
+  REQUIRE(b > 10);
+  for (int step = 0; step < 5; ++step) REQUIRE(sim.step());
+  CHECK(sim.protein_amount(0) == Approx(a).epsilon(1e-12));
+  CHECK(sim.protein_amount(1) == Approx(b).epsilon(1e-12));
+  double most = 0;
+  for (CellIndex c : s.organism().complex.cells()) most = std::max(most, s.organism().protein[1][c]);
+  CHECK(most <= 0.8);  // diffusion from 0.8 never raises a value above it
+}
+
+TEST_CASE("A non-finite production rate stops the step in the proteins stage, naming the first such cell",
+          "[sim][step][diffusion]") {
+  // For a protein that diffuses (checked in the pass that gathers the rates) and for one that
+  // neither diffuses nor decays (checked on its own): the same stage, message and cell.
+  for (const bool moves : {true, false}) {
+    INFO((moves ? "diffusing" : "inert") << " protein");
+    g_nan_protein = 1;
+    Simulation sim = moves ? two_protein_simulation(0.5, 0.0, 0.2, 0.1) : two_protein_simulation(0.5, 0.0, 0.0, 0.0);
+    const bool ok = sim.step();
+    g_nan_protein = -1;
+    REQUIRE(!ok);
+    CHECK(sim.error().stage == "proteins");
+    CHECK(sim.error().message == "protein 'B' has a non-finite rate");
+    CHECK(sim.error().has_cell);
+    CHECK(sim.error().cell == 999);  // the lowest id (the first live slot) with a NaN rate
+  }
 }
 
 TEST_CASE("A settled organism's physics starts from the last step's forces, with the same bits", "[sim][step]") {

@@ -107,8 +107,8 @@ GenomeSpec genome3d() {
   return g;
 }
 
-Organism organism3d() {
-  Organism o(mesh3d::sphere(3.0, 300));
+Organism organism3d(double radius = 3.0, int cells = 300) {
+  Organism o(mesh3d::sphere(radius, cells));
   o.resize(1, 1, 1);
   for (CellIndex c : o.complex.cells()) {
     o.protein[0][c] = o.complex.position_data(c)[0] < -1.5 ? 1.0 : 0.0;
@@ -122,8 +122,8 @@ struct Outcome {
   size_t cells0, cells;
 };
 
-Outcome run(int threads, int steps, bool rebuild_every_step) {
-  Simulation sim(genome3d(), organism3d(), threads);
+Outcome run(int threads, int steps, bool rebuild_every_step, double radius = 3.0, int cells = 300) {
+  Simulation sim(genome3d(), organism3d(radius, cells), threads);
   const size_t cells0 = static_cast<const Simulation&>(sim).organism().complex.cell_count();
   for (int s = 0; s < steps; ++s) {
     if (rebuild_every_step) (void)sim.organism();
@@ -149,6 +149,17 @@ TEST_CASE("The 3D step keeps the complex valid and is bit-identical for any thre
   CHECK(one.cells > one.cells0 + 20);  // it divided (the determinism check has teeth)
   CHECK(run(2, steps, false).hash == one.hash);
   CHECK(run(1, steps, true).hash == one.hash);
+}
+
+TEST_CASE("The 3D step is bit-identical for any thread count when its work is split into chunks", "[sim3d]") {
+  // Over 4096 cells (and four times as many tetrahedra) every parallel pass of the step has
+  // several chunks for the threads to share: connectivity rebuild, kernel, operator, solve,
+  // physics, collisions, the mesh stage's scans.
+  const int steps = 12;
+  const Outcome one = run(1, steps, false, 7.5, 5000);
+  REQUIRE(chunk_count(one.cells0) > 1);
+  CHECK(one.cells > one.cells0);  // it divided
+  CHECK(run(2, steps, false, 7.5, 5000).hash == one.hash);
 }
 
 TEST_CASE("3D diffusion spreads the protein and keeps its amount without sources and decay", "[sim3d]") {

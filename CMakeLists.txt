@@ -8,7 +8,7 @@ option(SDS_BUILD_TESTS "Build the test suite" ON)
 option(SDS_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(SDS_HEAVY_VALIDATION "Validate every invariant after every operation" OFF)
 option(SDS_FUZZ "Build libFuzzer targets (needs clang)" OFF)
-option(SDS_NATIVE "Compile for this machine's processor (-march=native): wider vector instructions, not portable to older processors" ON)
+option(SDS_NATIVE "Compile for this machine's processor (-march=native): not portable to older processors, and Eigen then uses fused multiply-adds (results may differ in the last bit)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -19,9 +19,10 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 add_compile_options(-Wall -Wextra)
-# Results must not depend on the instruction set the compiler targets: no multiply-add is fused
-# unless the source asks for it, so a native build computes the same bits as a generic one
-# (checked: every example's state hash is the same either way).
+# The compiler never fuses a multiply and an add on its own (our arithmetic is what the source
+# says on every processor). A native build (SDS_NATIVE) on a processor with AVX-512 or FMA still
+# differs where Eigen calls FMA instructions itself; on this machine every example's state hash
+# came out the same, but that is not guaranteed.
 add_compile_options(-ffp-contract=off)
 if(SDS_NATIVE)
   include(CheckCXXCompilerFlag)

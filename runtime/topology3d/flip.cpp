@@ -49,14 +49,19 @@ double min_normal_dot(const Complex& k, SimplexIndex s) {
 
 double angle_of_dot(double dot) { return M_PI - std::acos(std::clamp(dot, -1.0, 1.0)); }
 
-// Whether replacing the boundary edge ab, between the boundary faces (a, b, x) and (a, b, y)
-// with outward normals nx and ny, by the edge xy adds the tetrahedron (a, b, x, y) to the
-// region: unless the surface is convex at ab (each face's far corner below the other's plane),
-// in which case the region gives it up.
-bool gains_space(const Complex& k, CellIndex a, CellIndex, CellIndex x, CellIndex y, const Eigen::Vector3d& nx,
-                 const Eigen::Vector3d& ny) {
-  const Eigen::Vector3d pa = pos(k, a);
-  return !(nx.dot(pos(k, y) - pa) < 0 && ny.dot(pos(k, x) - pa) < 0);
+// Whether flip f adds to the region: its tetrahedra's signed volume exceeds what it removes
+// (a boundary edge removal or 2-2 flip gains or loses exactly the tetrahedron (a, b, x0,
+// x(m-1)): gains at a concave bend). Judged by volumes, not by the faces' normals, so that it
+// holds also when physics has turned the removed tetrahedra over.
+bool gains_space(const Complex& k, const Flip& f) {
+  auto volume = [&](const Simplex& t) {
+    const Eigen::Vector3d p0 = pos(k, t[0]);
+    return (pos(k, t[1]) - p0).cross(pos(k, t[2]) - p0).dot(pos(k, t[3]) - p0);
+  };
+  double change = 0;
+  for (int i = 0; i < f.n_added; ++i) change += volume(f.added[i]);
+  for (int i = 0; i < f.n_removed; ++i) change -= volume(k.simplex(f.removed[i]));
+  return change > 0;
 }
 
 }  // namespace
@@ -210,7 +215,6 @@ bool plan_flip22(const Complex& k, CellIndex a, CellIndex b, Flip& out, Space* s
   };
   Eigen::Vector3d n0 = outward(x0), n2 = outward(x2);
   if (!(n0.dot(n2) > std::cos(kMaxBoundaryFlipDeg * M_PI / 180) * n0.norm() * n2.norm())) return false;
-  if (space && gains_space(k, a, b, x0, x2, n0, n2) && space->occupied({a, b, x0, x2})) return false;
   out = Flip{};
   out.removed[0] = tets[0];
   out.removed[1] = tets[1];
@@ -218,7 +222,9 @@ bool plan_flip22(const Complex& k, CellIndex a, CellIndex b, Flip& out, Space* s
   out.added[0] = {a, x2, x0, x1};
   out.added[1] = {x2, b, x0, x1};
   out.n_added = 2;
-  return all_well_shaped(k, out);
+  if (!all_well_shaped(k, out)) return false;
+  // With `space`, a flip that takes in the sliver (a, b, x0, x2) only when it holds no cell.
+  return !(space && gains_space(k, out) && space->occupied({a, b, x0, x2}));
 }
 
 namespace {
@@ -232,9 +238,8 @@ bool plan_edge_removal(const Complex& k, CellIndex a, CellIndex b, const std::ve
   if (!closed) {
     // The boundary faces (a, b, x0) and (a, b, x(m-1)) become (a, x0, x(m-1)) and (b, ...): only
     // when their outward normals are within max_boundary_deg, and x0 x(m-1) is a new edge.
-    // With `space`, a bend that adds the tetrahedron (a, b, x0, x(m-1)) only when it holds no cell.
     if (k.adjacent(ring[0], ring[m - 1])) return false;
-    if (max_boundary_deg < 180 || space) {
+    if (max_boundary_deg < 180) {
       const Eigen::Vector3d pa = pos(k, a), pb = pos(k, b);
       // Face (a, b, x) points away from the other ring cell of its tetrahedron.
       auto outward = [&](CellIndex x, CellIndex inner) {
@@ -242,10 +247,7 @@ bool plan_edge_removal(const Complex& k, CellIndex a, CellIndex b, const std::ve
         return Eigen::Vector3d(n.dot(pos(k, inner) - pa) > 0 ? -n : n);
       };
       const Eigen::Vector3d n0 = outward(ring[0], ring[1]), n1 = outward(ring[m - 1], ring[m - 2]);
-      if (max_boundary_deg < 180 && !(n0.dot(n1) > std::cos(max_boundary_deg * M_PI / 180) * n0.norm() * n1.norm()))
-        return false;
-      if (space && gains_space(k, a, b, ring[0], ring[m - 1], n0, n1) && space->occupied({a, b, ring[0], ring[m - 1]}))
-        return false;
+      if (!(n0.dot(n1) > std::cos(max_boundary_deg * M_PI / 180) * n0.norm() * n1.norm())) return false;
     }
   }
   if (closed && m == 3) {
@@ -303,7 +305,8 @@ bool plan_edge_removal(const Complex& k, CellIndex a, CellIndex b, const std::ve
     stack[top][0] = i, stack[top][1] = l, ++top;
     stack[top][0] = l, stack[top][1] = j, ++top;
   }
-  return true;
+  // With `space`, an open ring's removal that takes in (a, b, x0, x(m-1)) only when it holds no cell.
+  return closed || !(space && gains_space(k, out) && space->occupied({a, b, ring[0], ring[m - 1]}));
 }
 
 }  // namespace

@@ -36,14 +36,18 @@ void Space::build() {
     return g;
   };
   const double budget = 4.0 * double(n) + 64;
+  if (!(std::isfinite(h_) && h_ > 0 && extent.allFinite())) h_ = INFINITY;  // one grid cell
   while (count(h_) > budget) h_ *= 1.25;
   lo_ = lo;
-  for (int a = 0; a < 3; ++a) dims_[a] = std::int64_t(std::floor(extent[a] / h_)) + 1;
+  for (int a = 0; a < 3; ++a) {
+    const double q = extent[a] / h_;
+    dims_[a] = q >= 0 && q <= budget ? std::int64_t(q) + 1 : 1;  // (NaN, from an infinite extent: 1)
+  }
   const std::size_t grid = std::size_t(dims_[0] * dims_[1] * dims_[2]);
   start_.assign(grid + 1, 0);
   auto bucket = [&](const Eigen::Vector3d& p) {
     std::int64_t i[3];
-    for (int a = 0; a < 3; ++a) i[a] = std::clamp<std::int64_t>(std::int64_t(std::floor((p[a] - lo_[a]) / h_)), 0, dims_[a] - 1);
+    for (int a = 0; a < 3; ++a) i[a] = index(a, p[a]);
     return std::size_t(i[0] + dims_[0] * (i[1] + dims_[1] * i[2]));
   };
   for (CellIndex c = 0; c < k.cell_slots(); ++c)
@@ -53,6 +57,13 @@ void Space::build() {
   std::vector<std::int32_t> at(start_.begin(), start_.end() - 1);
   for (CellIndex c = 0; c < k.cell_slots(); ++c)
     if (k.alive(c) && detail::pos(k, c).allFinite()) cells_[std::size_t(at[bucket(detail::pos(k, c))]++)] = c;
+}
+
+std::int64_t Space::index(int axis, double v) const {
+  const double q = (v - lo_[axis]) / h_;
+  if (!(q >= 0)) return 0;  // (below the grid, or NaN)
+  if (q >= double(dims_[axis] - 1)) return dims_[axis] - 1;
+  return std::int64_t(q);
 }
 
 bool Space::occupied(const Simplex& t) {
@@ -84,8 +95,8 @@ bool Space::occupied(const Simplex& t) {
   for (int i = 1; i < 4; ++i) lo = lo.cwiseMin(p[i]), hi = hi.cwiseMax(p[i]);
   std::int64_t from[3], to[3];
   for (int a = 0; a < 3; ++a) {
-    from[a] = std::clamp<std::int64_t>(std::int64_t(std::floor((lo[a] - lo_[a]) / h_)), 0, dims_[a] - 1);
-    to[a] = std::clamp<std::int64_t>(std::int64_t(std::floor((hi[a] - lo_[a]) / h_)), 0, dims_[a] - 1);
+    from[a] = index(a, lo[a]);
+    to[a] = index(a, hi[a]);
   }
   for (std::int64_t z = from[2]; z <= to[2]; ++z)
     for (std::int64_t y = from[1]; y <= to[1]; ++y)

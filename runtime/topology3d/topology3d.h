@@ -44,6 +44,7 @@ class Space {
 
  private:
   void build();
+  std::int64_t index(int axis, double v) const;  // v's grid cell along axis, clamped to the grid
   const Complex* k_;
   bool built_ = false;
   double h_ = 1;                      // grid spacing

@@ -318,10 +318,12 @@ TEST_CASE("a boundary flip that would take in a crease holding another part is r
     CHECK(total_volume(k) > before);  // a concave bend takes the notch in
   }
   {
-    // A convex bend gives its tetrahedron up (the region shrinks): never asked.
-    Complex k = with_part(edge_star(5, true, 60), {0.3, -0.3, 0});
+    // A convex bend gives its tetrahedron up (the region shrinks): never asked, even with a
+    // cell in that tetrahedron.
+    Complex k = with_part(edge_star(5, true, 60), {0.5, 0.3, 0});
     REQUIRE_VALID(k);
     topo3d::Space space(k);
+    REQUIRE(space.occupied({0, 1, 2, 6}));
     REQUIRE(topo3d::plan_edge_removal(k, 0, 1, f, 180, &space));
   }
   {

@@ -206,6 +206,48 @@ TEST_CASE("3D diffusion spreads the protein and keeps its amount without sources
   CHECK(hi < 1.0);
 }
 
+TEST_CASE("3D: two proteins solved together on several row chunks each keep their amount", "[sim3d]") {
+  // Over 4096 cells the joint solve's per-chunk sums of the proteins lie side by side (a
+  // protein's amount correction once came partly from the clamp counts of the one before it).
+  GenomeSpec g;
+  g.dimensions = 3;
+  g.dt = 0.05;
+  g.proteins = {{"A", 0.5, 0.0}, {"B", 0.2, 0.0}};
+  g.genes = {"g"};
+  g.spring = g.volume = 0;
+  g.collisions = false;
+  g.kernel = [](const SdsCells*, const SdsGlobals*, const SdsOutputs* o, int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i) {
+      o->gene_activity[0][i] = 0;
+      o->protein_rate[0][i] = o->protein_rate[1][i] = 0;
+      o->growth[i] = 0;
+      o->move_x[i] = o->move_y[i] = o->move_z[i] = 0;
+      o->divide[i] = o->die[i] = 0;
+      o->become[i] = -1;
+      o->protein_set[0][i] = o->protein_set[1][i] = 0;
+    }
+  };
+  Organism o(mesh3d::sphere(7.5, 5000));
+  o.resize(2, 0, 1);
+  for (CellIndex c : o.complex.cells()) {
+    const double x = o.complex.position_data(c)[0];
+    o.protein[0][c] = x < 0 ? 1.0 : 0.0;
+    o.protein[1][c] = x > 2 ? 0.8 : 0.0;
+    o.mass[c] = cell_mass(3, o.complex.radius(c));
+  }
+  Simulation sim(g, std::move(o), 2);
+  const Simulation& view = sim;
+  REQUIRE(chunk_count(view.organism().complex.cell_count()) > 1);
+  const double a = sim.protein_amount(0), b = sim.protein_amount(1);
+  for (int s = 0; s < 5; ++s) REQUIRE(sim.step());
+  // (to the quality flips' share, as in the test above)
+  CHECK(sim.protein_amount(0) == Approx(a).epsilon(5e-3));
+  CHECK(sim.protein_amount(1) == Approx(b).epsilon(5e-3));
+  double most = 0;
+  for (CellIndex c : view.organism().complex.cells()) most = std::max(most, view.organism().protein[1][c]);
+  CHECK(most <= 0.8);
+}
+
 TEST_CASE("3D: cells that physics moves where flips cannot keep the mesh valid are put back and counted",
           "[sim3d][mesh]") {
   // One interior cell is driven far through its neighbours in one step: the tetrahedra of its

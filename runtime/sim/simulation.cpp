@@ -324,19 +324,17 @@ bool Simulation::stage_proteins() {
     std::vector<double>& last = protein_last_[p];
     last.resize(k.cell_slots());
     const std::vector<double>& rate = rate_[p];
-    // The first live cell with a non-finite rate fails the stage (looked for only when the pass
-    // that reads the rates saw one).
-    auto bad_rate = [&] {
-      const size_t bad = first_where(pool_.get(), k.cell_slots(), [&](size_t c) {
+    // The first live cell with a non-finite rate (cell_slots() if none), and the failure naming it.
+    auto first_bad_rate = [&] {
+      return first_where(pool_.get(), k.cell_slots(), [&](size_t c) {
         return !std::isfinite(rate[c]) && k.alive(static_cast<CellIndex>(c));
       });
+    };
+    auto fail_rate = [&](size_t bad) {
       return fail("proteins", "protein '" + spec.name + "' has a non-finite rate", static_cast<int64_t>(bad));
     };
     if (spec.diffusion == 0 && spec.decay == 0) {
-      const size_t bad = first_where(pool_.get(), k.cell_slots(), [&](size_t c) {
-        return !std::isfinite(rate[c]) && k.alive(static_cast<CellIndex>(c));
-      });
-      if (bad < k.cell_slots()) return bad_rate();
+      if (const size_t bad = first_bad_rate(); bad < k.cell_slots()) return fail_rate(bad);
       each(pool_.get(), k.cell_slots(), [&](size_t c) {
         if (k.alive(static_cast<CellIndex>(c))) P[c] = std::min(1.0, std::max(0.0, P[c] + dt * rate[c]));
       });
@@ -361,7 +359,8 @@ bool Simulation::stage_proteins() {
       }
       chunk_flags_[chunk] = !finite;
     });
-    if (std::find(chunk_flags_.begin(), chunk_flags_.end(), 1) != chunk_flags_.end()) return bad_rate();
+    // (the gather saw a non-finite rate: find the first one)
+    if (std::find(chunk_flags_.begin(), chunk_flags_.end(), 1) != chunk_flags_.end()) return fail_rate(first_bad_rate());
     systems_.push_back({value, crate, {spec.diffusion, spec.decay}, guess});
     system_protein_.push_back(p);
   }

@@ -54,13 +54,9 @@ double angle_of_dot(double dot) { return M_PI - std::acos(std::clamp(dot, -1.0, 
 // x(m-1)): gains at a concave bend). Judged by volumes, not by the faces' normals, so that it
 // holds also when physics has turned the removed tetrahedra over.
 bool gains_space(const Complex& k, const Flip& f) {
-  auto volume = [&](const Simplex& t) {
-    const Eigen::Vector3d p0 = pos(k, t[0]);
-    return (pos(k, t[1]) - p0).cross(pos(k, t[2]) - p0).dot(pos(k, t[3]) - p0);
-  };
   double change = 0;
-  for (int i = 0; i < f.n_added; ++i) change += volume(f.added[i]);
-  for (int i = 0; i < f.n_removed; ++i) change -= volume(k.simplex(f.removed[i]));
+  for (int i = 0; i < f.n_added; ++i) change += k.signed_volume(f.added[i]);
+  for (int i = 0; i < f.n_removed; ++i) change -= k.signed_volume(f.removed[i]);
   return change > 0;
 }
 
@@ -387,7 +383,8 @@ bool for_each_flip_of(const Complex& k, SimplexIndex s, Space* space, Visit&& vi
       if (plan_flip44(k, a, b, r0, f) && visit(f)) return true;
       if (plan_flip44(k, a, b, r1, f) && visit(f)) return true;
     }
-    if (ring.size() >= 5 && plan_edge_removal(k, a, b, ring, tets, closed, f, kMaxBoundaryFlipDeg, space) && visit(f))
+    // (a closed ring: the region keeps its shape, nothing to ask)
+    if (ring.size() >= 5 && plan_edge_removal(k, a, b, ring, tets, closed, f, kMaxBoundaryFlipDeg, nullptr) && visit(f))
       return true;
   }
   return false;

@@ -484,6 +484,8 @@ TEST_CASE("A non-finite production rate stops the step in the proteins stage, na
     INFO((moves ? "diffusing" : "inert") << " protein");
     g_nan_protein = 1;
     Simulation sim = moves ? two_protein_simulation(0.5, 0.0, 0.2, 0.1) : two_protein_simulation(0.5, 0.0, 0.0, 0.0);
+    // A dead cell before it: the compact cells no longer match the slots (the slot is named).
+    REQUIRE(topo2d::kill(sim.organism().complex, 500));
     const bool ok = sim.step();
     g_nan_protein = -1;
     REQUIRE(!ok);

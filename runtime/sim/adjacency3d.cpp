@@ -9,8 +9,43 @@ namespace {
 std::atomic<std::uint64_t> build_generation{0};
 }  // namespace
 
+// Marks in changed_ the corners (compact) of every tetrahedron that differs between the complex
+// and the previous build (a.compact_of already this build's, the same numbering): a slot alive in
+// one and not the other, or holding other cells. Reads the previous build's tets, tet_slot and
+// compact_tet_ before they are rewritten; a cell none of whose tetrahedra changed has the
+// previous build's neighbours, valence and boundary flag. compact_tet_ of a slot dead in the
+// previous build is stale: the slot was alive there only if tet_slot names it back.
+void Adjacency3::mark_changed_cells(const Complex& k, const Adjacency& a) {
+  changed_.assign(a.live.size(), 0);
+  const std::size_t slots = k.simplex_slots(), before = compact_tet_.size();
+  for (std::size_t s = 0; s < std::max(slots, before); ++s) {
+    const std::array<std::int32_t, 4>* old_tet = nullptr;
+    if (s < before) {
+      const auto c = static_cast<std::size_t>(compact_tet_[s]);
+      if (c < tets.size() && tet_slot[c] == static_cast<std::int32_t>(s)) old_tet = &tets[c];
+    }
+    const bool alive = s < slots && k.simplex_alive(static_cast<SimplexIndex>(s));
+    if (!alive && !old_tet) continue;
+    bool same = alive && old_tet;
+    if (alive) {
+      const Simplex& t = k.simplex(static_cast<SimplexIndex>(s));
+      for (std::size_t j = 0; j < 4; ++j) {
+        const std::int32_t v = a.compact_of[t[j]];
+        same = same && (*old_tet)[j] == v;
+        if (!same) break;
+      }
+      if (!same)
+        for (std::size_t j = 0; j < 4; ++j) changed_[static_cast<std::size_t>(a.compact_of[t[j]])] = 1;
+    }
+    if (!same && old_tet)
+      for (std::int32_t v : *old_tet) changed_[static_cast<std::size_t>(v)] = 1;
+  }
+}
+
 void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
   const std::size_t slots = k.cell_slots();
+  // The previous build's rows stay valid for every cell whose tetrahedra did not change, if the
+  // live cells are the same (so are their compact numbers): compare, before anything is rebuilt.
   a.live.clear();
   a.compact_of.assign(slots, -1);
   for (CellIndex c = 0; c < slots; ++c)
@@ -19,6 +54,12 @@ void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
       a.live.push_back(c);
     }
   const std::size_t n = a.live.size();
+  const bool reuse = built_ && prev_live_ == a.live && prev_row_start_.size() == n + 1;
+  reused_rows = 0;
+  if (reuse) {
+    mark_changed_cells(k, a);
+    reused_rows = n - static_cast<std::size_t>(std::count(changed_.begin(), changed_.end(), 1));
+  }
   // Tetrahedra in slot order, compact corners: each chunk of slots counts its live ones, then
   // writes them at its offset (the serial order, in parallel).
   const std::size_t simplex_slots = k.simplex_slots(), slot_chunks = chunk_count(simplex_slots);
@@ -76,6 +117,7 @@ void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
   // triangles (Euler, every edge in two); a disk with B >= 3 boundary edges has F = 2V - 2 - B,
   // never 2V - 4.
   const std::size_t chunks = chunk_count(n);
+  chunk_neighbours_.swap(prev_chunk_neighbours_);  // the previous rows, read where a row is reused
   if (chunk_neighbours_.size() < chunks) chunk_neighbours_.resize(chunks);
   chunk_max_valence_.assign(chunks, 0);
   a.row_start.resize(n + 1);
@@ -96,6 +138,12 @@ void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
     int max_valence = 0;
     for (std::size_t i = r.begin; i < r.end; ++i) {
       const std::size_t first = out.size();
+      if (reuse && !changed_[i]) {
+        // Its tetrahedra are the previous build's: so is its row (sorted already).
+        const std::vector<std::int32_t>& before = prev_chunk_neighbours_[chunk];
+        const auto from = before.begin() + (prev_row_start_[i] - prev_row_start_[r.begin]);
+        out.insert(out.end(), from, from + (prev_row_start_[i + 1] - prev_row_start_[i]));
+      } else {
       const std::uint64_t stamp = generation | i;
       for (std::int32_t e = tet_start[i]; e < tet_start[i + 1]; ++e) {
         const auto& t = tets[static_cast<std::size_t>(cell_tets[static_cast<std::size_t>(e)] / 4)];
@@ -114,6 +162,7 @@ void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
         for (; y > first && out[y - 1] > v; --y) out[y] = out[y - 1];
         out[y] = v;
       }
+      }
       const auto valence = static_cast<std::int32_t>(out.size() - first);
       max_valence = std::max(max_valence, static_cast<int>(valence));
       a.row_start[i + 1] = valence;
@@ -129,6 +178,9 @@ void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
     a.row_start[i + 1] += a.row_start[i];
     upper_[i + 1] += upper_[i];  // the first edge (i, j > i) of row i
   }
+  prev_live_.assign(a.live.begin(), a.live.end());
+  prev_row_start_.assign(a.row_start.begin(), a.row_start.end());  // (the rows stay in chunk_neighbours_)
+  built_ = true;
   // Edges (a < b) in (a, b) order; cell_edges in the layout of row_start as 2·edge + side:
   // first each row's edges to later cells, then (they must exist) those to earlier ones.
   a.neighbour.resize(static_cast<std::size_t>(a.row_start[n]));

@@ -26,7 +26,11 @@ struct Adjacency3 {
   // max_valence; the 2D-only triangles/opposite/boundary_edges emptied) and this from a 3D complex.
   // The per-cell passes run in fixed chunks on `runner` (nullptr: inline); the same arrays for
   // any thread count.
+  // A build after one on the same live cells (a flip, not a division or death) takes the
+  // neighbour rows of every cell whose tetrahedra are unchanged from the last one instead of
+  // from its tetrahedra: the same arrays either way.
   void build(const Complex& k, Adjacency& common, ChunkRunner* runner = nullptr);
+  std::size_t reused_rows = 0;  // rows the last build took from the one before (for tests, benchmarks)
 
  private:
   std::vector<std::size_t> chunk_live_;                  // live simplices before each slot chunk (scratch)
@@ -34,6 +38,15 @@ struct Adjacency3 {
   std::vector<std::vector<std::int32_t>> chunk_neighbours_;  // per cell chunk, its rows (scratch)
   std::vector<int> chunk_max_valence_;
   std::vector<std::int32_t> upper_;                      // per cell, its first edge (scratch)
+  // The previous build, for reusing the neighbour rows of cells whose tetrahedra are unchanged
+  // (a flip touches a few cells; the rows cost most of a build): its live cells, row starts and
+  // per-chunk rows, and per cell whether any of its tetrahedra changed since.
+  bool built_ = false;
+  std::vector<CellIndex> prev_live_;
+  std::vector<std::int32_t> prev_row_start_;
+  std::vector<std::vector<std::int32_t>> prev_chunk_neighbours_;
+  std::vector<std::uint8_t> changed_;
+  void mark_changed_cells(const Complex& k, const Adjacency& a);
 };
 
 }  // namespace sds

@@ -2,6 +2,7 @@
 // summary, as the 3D mesh stage calls them: the same flips, to the same complex, as serially.
 #include <catch2/catch.hpp>
 
+#include "jitter.h"
 #include "sim/parallel.h"
 #include "sim/thread_pool.h"
 #include "topology3d/embryo3d.h"
@@ -16,17 +17,7 @@ TEST_CASE("improve_quality on threads without the summary flips exactly as seria
   REQUIRE(k.simplex_slots() > 2 * kChunkCells);
   // Jitter the cells (keeping every tetrahedron positive) so that there is work for the flips.
   std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> d(-0.12, 0.12);
-  for (CellIndex c : k.cells()) {
-    double* p = k.position_data(c);
-    const double old[3] = {p[0], p[1], p[2]};
-    for (int i = 0; i < 3; ++i) p[i] += d(rng);
-    for (SimplexIndex s : k.incident(c))
-      if (!(k.signed_volume(s) > 0)) {
-        for (int i = 0; i < 3; ++i) p[i] = old[i];
-        break;
-      }
-  }
+  test::jitter(k, rng, 0.12);
   REQUIRE(k.validate().empty());
   Complex serial = k, threaded = k;
   const topo3d::QualityStats a = topo3d::improve_quality(serial);

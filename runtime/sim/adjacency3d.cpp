@@ -44,8 +44,6 @@ void Adjacency3::mark_changed_cells(const Complex& k, const Adjacency& a) {
 
 void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
   const std::size_t slots = k.cell_slots();
-  // The previous build's rows stay valid for every cell whose tetrahedra did not change, if the
-  // live cells are the same (so are their compact numbers): compare, before anything is rebuilt.
   a.live.clear();
   a.compact_of.assign(slots, -1);
   for (CellIndex c = 0; c < slots; ++c)
@@ -54,6 +52,8 @@ void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
       a.live.push_back(c);
     }
   const std::size_t n = a.live.size();
+  // The previous build's rows stay valid for every cell whose tetrahedra did not change, if the
+  // live cells are the same (so are their compact numbers): compare, before anything is rebuilt.
   const bool reuse = built_ && prev_live_ == a.live && prev_row_start_.size() == n + 1;
   reused_rows = 0;
   if (reuse) {
@@ -144,24 +144,24 @@ void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
         const auto from = before.begin() + (prev_row_start_[i] - prev_row_start_[r.begin]);
         out.insert(out.end(), from, from + (prev_row_start_[i + 1] - prev_row_start_[i]));
       } else {
-      const std::uint64_t stamp = generation | i;
-      for (std::int32_t e = tet_start[i]; e < tet_start[i + 1]; ++e) {
-        const auto& t = tets[static_cast<std::size_t>(cell_tets[static_cast<std::size_t>(e)] / 4)];
-        const int me = cell_tets[static_cast<std::size_t>(e)] % 4;
-        for (int j = 0; j < 4; ++j) {
-          const std::size_t v = static_cast<std::size_t>(t[static_cast<std::size_t>(j)]);
-          if (j == me || mark[v] == stamp) continue;
-          mark[v] = stamp;
-          out.push_back(static_cast<std::int32_t>(v));
+        const std::uint64_t stamp = generation | i;
+        for (std::int32_t e = tet_start[i]; e < tet_start[i + 1]; ++e) {
+          const auto& t = tets[static_cast<std::size_t>(cell_tets[static_cast<std::size_t>(e)] / 4)];
+          const int me = cell_tets[static_cast<std::size_t>(e)] % 4;
+          for (int j = 0; j < 4; ++j) {
+            const std::size_t v = static_cast<std::size_t>(t[static_cast<std::size_t>(j)]);
+            if (j == me || mark[v] == stamp) continue;
+            mark[v] = stamp;
+            out.push_back(static_cast<std::int32_t>(v));
+          }
         }
-      }
-      // Insertion sort: a row is short (about 14), and mostly in order already.
-      for (std::size_t x = first + 1; x < out.size(); ++x) {
-        const std::int32_t v = out[x];
-        std::size_t y = x;
-        for (; y > first && out[y - 1] > v; --y) out[y] = out[y - 1];
-        out[y] = v;
-      }
+        // Insertion sort: a row is short (about 14), and mostly in order already.
+        for (std::size_t x = first + 1; x < out.size(); ++x) {
+          const std::int32_t v = out[x];
+          std::size_t y = x;
+          for (; y > first && out[y - 1] > v; --y) out[y] = out[y - 1];
+          out[y] = v;
+        }
       }
       const auto valence = static_cast<std::int32_t>(out.size() - first);
       max_valence = std::max(max_valence, static_cast<int>(valence));

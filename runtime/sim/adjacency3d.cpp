@@ -85,31 +85,19 @@ void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
       compact_tet_[s] = static_cast<std::int32_t>(out++);
     }
   });
-  // Incidence: cell i's tetrahedra as 4·tet + corner in increasing tet, per cell from the
-  // complex's own incidence (its simplices in any order, sorted here).
-  tet_start.resize(n + 1);
-  tet_start[0] = 0;
-  for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
-    const ChunkRange r = chunk_range(chunk, n);
-    for (std::size_t i = r.begin; i < r.end; ++i)
-      tet_start[i + 1] = static_cast<std::int32_t>(k.incident(a.live[i]).size());
-  });
+  // Incidence: cell i's tetrahedra as 4·tet + corner in increasing tet, by a counting sort of
+  // the tetrahedra's corners: counts, their prefix sums, then one pass over tets in order, so
+  // every cell's list comes out increasing (no per-cell gather from the complex, no sort).
+  tet_start.assign(n + 1, 0);
+  for (const auto& t : tets)
+    for (std::int32_t v : t) ++tet_start[static_cast<std::size_t>(v) + 1];
   for (std::size_t i = 0; i < n; ++i) tet_start[i + 1] += tet_start[i];
   cell_tets.resize(static_cast<std::size_t>(tet_start[n]));
-  for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
-    const ChunkRange r = chunk_range(chunk, n);
-    for (std::size_t i = r.begin; i < r.end; ++i) {
-      const CellIndex c = a.live[i];
-      std::int32_t* out = cell_tets.data() + tet_start[i];
-      std::int32_t m = 0;
-      for (SimplexIndex s : k.incident(c)) {
-        const Simplex& t = k.simplex(s);
-        const std::int32_t corner = t[0] == c ? 0 : t[1] == c ? 1 : t[2] == c ? 2 : 3;
-        out[m++] = 4 * compact_tet_[s] + corner;
-      }
-      std::sort(out, out + m);
-    }
-  });
+  cursor_.assign(tet_start.begin(), tet_start.end() - 1);
+  for (std::size_t t = 0; t < tets.size(); ++t)
+    for (int j = 0; j < 4; ++j)
+      cell_tets[static_cast<std::size_t>(cursor_[static_cast<std::size_t>(tets[t][static_cast<std::size_t>(j)])]++)] =
+          static_cast<std::int32_t>(4 * t) + j;
 
   // Per cell: neighbours = the other corners of its tetrahedra (sorted, unique), in fixed
   // chunks of cells into per-chunk lists. On the boundary is read off the counts (the link of a

@@ -2,8 +2,10 @@
 // cells numbered 0..n-1 in slot order, the neighbour CSR, the edges (each once, a < b,
 // sorted), the on-boundary flags — written into the same Adjacency the 2D step uses, so the
 // dimension-free parts of the step (kernel inputs, the diffusion loop) read one structure —
-// and the tetrahedra with each cell's incidence for physics::Connectivity<3>. One pass over
-// the cells' incidence into arrays that keep their capacity (no allocation once warm).
+// and the tetrahedra with each cell's incidence for physics::Connectivity<3>: the tetrahedra
+// from one pass over the simplex slots, each cell's incidence by a counting sort of their
+// corners, the neighbour rows from that incidence, into arrays that keep their capacity (no
+// allocation once warm).
 #pragma once
 
 #include <array>
@@ -38,6 +40,7 @@ struct Adjacency3 {
   std::vector<std::vector<std::int32_t>> chunk_neighbours_;  // per cell chunk, its rows (scratch)
   std::vector<int> chunk_max_valence_;
   std::vector<std::int32_t> upper_;                      // per cell, its first edge (scratch)
+  std::vector<std::int32_t> cursor_;                     // per cell, the next free place in cell_tets (scratch)
   // The previous build, for reusing the neighbour rows of cells whose tetrahedra are unchanged
   // (a flip touches a few cells; the rows cost most of a build): its live cells, row starts and
   // per-chunk rows, and per cell whether any of its tetrahedra changed since.

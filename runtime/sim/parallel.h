@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <vector>
 
 namespace sds {
 
@@ -38,6 +39,34 @@ void for_chunks(ChunkRunner* runner, std::size_t chunks, const Body& body) {
   } else {
     runner->run(chunks, std::function<void(std::size_t)>(std::cref(body)));
   }
+}
+
+// body(i) for every i in [0, n), in fixed chunks on the runner's threads.
+template <class Body>
+void each(ChunkRunner* runner, std::size_t n, const Body& body) {
+  for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, n);
+    for (std::size_t i = r.begin; i < r.end; ++i) body(i);
+  });
+}
+
+// The smallest i in [0, n) with bad(i), or n if there is none: the chunks are scanned in
+// parallel and the first chunk with a hit decides (the same answer for any thread count).
+template <class Bad>
+std::size_t first_where(ChunkRunner* runner, std::size_t n, const Bad& bad) {
+  const std::size_t chunks = chunk_count(n);
+  std::vector<std::size_t> hit(chunks, n);
+  for_chunks(runner, chunks, [&](std::size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, n);
+    for (std::size_t i = r.begin; i < r.end; ++i)
+      if (bad(i)) {
+        hit[chunk] = i;
+        return;
+      }
+  });
+  for (std::size_t h : hit)
+    if (h < n) return h;
+  return n;
 }
 
 }  // namespace sds

@@ -21,34 +21,6 @@ void fit(std::vector<std::vector<T>>& v, size_t k, size_t n) {
   v.resize(k);
   for (auto& a : v) a.resize(n);
 }
-// body(i) for every i in [0, n), in fixed chunks on the runner's threads.
-template <class Body>
-void each(ChunkRunner* runner, size_t n, const Body& body) {
-  for_chunks(runner, chunk_count(n), [&](size_t chunk) {
-    const ChunkRange r = chunk_range(chunk, n);
-    for (size_t i = r.begin; i < r.end; ++i) body(i);
-  });
-}
-
-// The smallest i in [0, n) with bad(i), or n if there is none: the chunks are scanned in
-// parallel and the first chunk with a hit decides (the same answer for any thread count).
-template <class Bad>
-size_t first_where(ChunkRunner* runner, size_t n, const Bad& bad) {
-  const size_t chunks = chunk_count(n);
-  std::vector<size_t> hit(chunks, n);
-  for_chunks(runner, chunks, [&](size_t chunk) {
-    const ChunkRange r = chunk_range(chunk, n);
-    for (size_t i = r.begin; i < r.end; ++i)
-      if (bad(i)) {
-        hit[chunk] = i;
-        return;
-      }
-  });
-  for (size_t h : hit)
-    if (h < n) return h;
-  return n;
-}
-
 template <class P, class T>
 void pointers(std::vector<P>& out, std::vector<std::vector<T>>& v) {
   out.clear();

@@ -34,12 +34,12 @@ void Simulation::update_operator_3d() {
   const Complex& k = org_.complex;
   const std::size_t n = adj_.cells();
   for (auto* v : {&cx_, &cy_, &cz_}) v->resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
+  each(pool_.get(), n, [&](std::size_t i) {
     const double* p = k.position_data(adj_.live[i]);
     cx_[i] = p[0];
     cy_[i] = p[1];
     cz_[i] = p[2];
-  }
+  });
   const auto t0 = Clock::now();
   diffusion::update_operator_3d(cx_, cy_, cz_, adj3_.tets, adj3_.tet_start, adj3_.cell_tets, operator_,
                                 operator3_scratch_, pool_.get());
@@ -72,7 +72,7 @@ bool Simulation::stage_physics_3d() {
   std::vector<double>* pos[3] = {&cx_, &cy_, &cz_};
   std::vector<double>* vel[3] = {&cvx_, &cvy_, &cvz_};
   std::vector<double>* force[3] = {&cfx_, &cfy_, &cfz_};
-  for (std::size_t i = 0; i < n; ++i) {
+  each(pool_.get(), n, [&](std::size_t i) {
     const CellIndex c = adj_.live[i];
     const double* p = k.position_data(c);
     for (std::size_t d = 0; d < 3; ++d) {
@@ -83,7 +83,7 @@ bool Simulation::stage_physics_3d() {
     }
     cmass_[i] = std::max(org_.mass[c], 1e-9);
     cradius_[i] = k.radius(c);
-  }
+  });
   const std::size_t coordinates = k.cell_slots() * 3;
   before_physics_.resize(coordinates);
   if (coordinates) std::copy(k.position_data(0), k.position_data(0) + coordinates, before_physics_.begin());
@@ -123,16 +123,18 @@ bool Simulation::stage_physics_3d() {
     collider3_.runner = pool_.get();
     collision::resolve(collider3_, mesh, {cx_, cy_, cz_}, {cvx_, cvy_, cvz_}, cmass_);
   }
-  for (std::size_t i = 0; i < n; ++i) {
+  const std::size_t blown = first_where(pool_.get(), n, [&](std::size_t i) {
+    return !std::isfinite(cx_[i]) || !std::isfinite(cy_[i]) || !std::isfinite(cz_[i]);
+  });
+  if (blown < n) return fail("physics", "a cell's position became non-finite (numerical blow-up)", adj_.live[blown]);
+  each(pool_.get(), n, [&](std::size_t i) {
     const CellIndex c = adj_.live[i];
-    if (!std::isfinite(cx_[i]) || !std::isfinite(cy_[i]) || !std::isfinite(cz_[i]))
-      return fail("physics", "a cell's position became non-finite (numerical blow-up)", c);
     double* p = k.position_data(c);
     for (std::size_t d = 0; d < 3; ++d) {
       p[d] = (*pos[d])[i];
       org_.velocity[3 * c + d] = (*vel[d])[i];
     }
-  }
+  });
   return true;
 }
 

@@ -398,3 +398,47 @@ TEST_CASE("3D: the mesh stage's repairs and smoothing give the same bits for any
     if (one.simplex_alive(s)) REQUIRE(one.simplex(s) == two.simplex(s));
   }
 }
+
+TEST_CASE("3D: a physics blow-up stops the step naming the same cell for any thread count, the complex as it was",
+          "[sim3d]") {
+  // One cell is pushed with a force no integrator survives: its position and then its
+  // neighbours' become non-finite. The stage names the first such cell in slot order and leaves
+  // every position of the complex as the step found it (nothing half written).
+  auto run = [](int threads, uint64_t& named, bool& unchanged) {
+    Organism o(mesh3d::sphere(3.0, 300));
+    o.resize(0, 0, 1);
+    for (CellIndex c : o.complex.cells()) o.mass[c] = cell_mass(3, o.complex.radius(c));
+    const std::vector<CellIndex> cells = o.complex.cells();
+    const CellId target = o.complex.id(cells[cells.size() / 2]);
+    std::vector<double> before(o.complex.position_data(0), o.complex.position_data(0) + 3 * o.complex.cell_slots());
+    GenomeSpec g;
+    g.dimensions = 3;
+    g.dt = 0.02;
+    g.genes = {"g"};
+    g.kernel = [target](const SdsCells* c, const SdsGlobals*, const SdsOutputs* out, int64_t b, int64_t e) {
+      for (int64_t i = b; i < e; ++i) {
+        out->gene_activity[0][i] = 0;
+        out->growth[i] = 0;
+        out->move_x[i] = c->id[i] == target ? 1e308 : 0.0;
+        out->move_y[i] = out->move_z[i] = 0;
+        out->divide[i] = out->die[i] = 0;
+        out->become[i] = -1;
+      }
+    };
+    Simulation sim(g, std::move(o), threads);
+    REQUIRE_FALSE(sim.step());
+    CHECK(sim.error().stage == "physics");
+    CHECK(sim.error().message.find("non-finite") != std::string::npos);
+    REQUIRE(sim.error().has_cell);
+    named = sim.error().cell;
+    const Complex& k = sim.organism().complex;
+    unchanged = std::equal(before.begin(), before.end(), k.position_data(0));
+  };
+  uint64_t one = 0, two = 0;
+  bool unchanged_one = false, unchanged_two = false;
+  run(1, one, unchanged_one);
+  run(2, two, unchanged_two);
+  CHECK(one == two);
+  CHECK(unchanged_one);
+  CHECK(unchanged_two);
+}

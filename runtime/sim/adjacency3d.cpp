@@ -24,20 +24,14 @@ void Adjacency3::mark_changed_cells(const Complex& k, const Adjacency& a) {
       const auto c = static_cast<std::size_t>(compact_tet_[s]);
       if (c < tets.size() && tet_slot[c] == static_cast<std::int32_t>(s)) old_tet = &tets[c];
     }
-    const bool alive = s < slots && k.simplex_alive(static_cast<SimplexIndex>(s));
-    if (!alive && !old_tet) continue;
-    bool same = alive && old_tet;
-    if (alive) {
-      const Simplex& t = k.simplex(static_cast<SimplexIndex>(s));
-      for (std::size_t j = 0; j < 4; ++j) {
-        const std::int32_t v = a.compact_of[t[j]];
-        same = same && (*old_tet)[j] == v;
-        if (!same) break;
-      }
-      if (!same)
-        for (std::size_t j = 0; j < 4; ++j) changed_[static_cast<std::size_t>(a.compact_of[t[j]])] = 1;
-    }
-    if (!same && old_tet)
+    const Simplex* now = s < slots && k.simplex_alive(static_cast<SimplexIndex>(s)) ? &k.simplex(static_cast<SimplexIndex>(s)) : nullptr;
+    auto compact = [&](std::size_t j) { return a.compact_of[(*now)[j]]; };
+    if (now && old_tet && compact(0) == (*old_tet)[0] && compact(1) == (*old_tet)[1] &&
+        compact(2) == (*old_tet)[2] && compact(3) == (*old_tet)[3])
+      continue;  // (also: dead in both)
+    if (now)
+      for (std::size_t j = 0; j < 4; ++j) changed_[static_cast<std::size_t>(compact(j))] = 1;
+    if (old_tet)
       for (std::int32_t v : *old_tet) changed_[static_cast<std::size_t>(v)] = 1;
   }
 }
@@ -54,7 +48,7 @@ void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
   const std::size_t n = a.live.size();
   // The previous build's rows stay valid for every cell whose tetrahedra did not change, if the
   // live cells are the same (so are their compact numbers): compare, before anything is rebuilt.
-  const bool reuse = built_ && prev_live_ == a.live && prev_row_start_.size() == n + 1;
+  const bool reuse = built_ && prev_live_ == a.live;
   reused_rows = 0;
   if (reuse) {
     mark_changed_cells(k, a);

@@ -79,7 +79,7 @@ TEST_CASE("Adjacency3 rebuilt after flips reuses the unchanged rows and equals a
   REQUIRE(topo3d::divide(k, cells[100], Eigen::Vector3d(1, 0, 0)).ok);
   check("a division");
   CHECK(a3.reused_rows == 0);
-  REQUIRE(topo3d::improve_quality(k).flips >= 0);
+  topo3d::improve_quality(k);  // whatever it flips: the next build starts from the division's
   check("after the division");
   REQUIRE(topo3d::kill(k, cells[2000]));
   check("a death");

@@ -661,7 +661,7 @@ bool Physics<Dim>::same_as_last(const Bodies<Dim>& bodies, const Connectivity<Di
 template <int Dim>
 void Physics<Dim>::remember(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params) {
   last_version_ = connectivity.version;
-  if (last_version_ == 0) return;
+  if (last_version_ == 0 || !bound_at_end_) return;  // (no step can start from this one's end)
   last_kd_ = params.kd, last_kv_ = params.kv;
   const std::size_t n = bodies.mass.size();
   const bool active = !bodies.active_force[0].empty();
@@ -683,7 +683,12 @@ StepReport Physics<Dim>::step(const Bodies<Dim>& bodies, const Connectivity<Dim>
   constexpr int kReestimateEvery = 32;  // sub-steps between stiffness bounds
   const std::size_t n = bodies.mass.size();
   StepReport report;
-  report.carried = same_as_last(bodies, connectivity, params);
+  // Lists the same as the last step's: the next step will probably have them too, so the final
+  // pass takes the bound it may start from. Otherwise (the lists change every step, as the 3D
+  // mesh stage's flips make them) that bound would be thrown away: the final pass skips it, and a
+  // step that does find everything as this one left it computes the forces again, the same bits.
+  const bool lists_kept = connectivity.version != 0 && connectivity.version == last_version_;
+  report.carried = bound_at_end_ && same_as_last(bodies, connectivity, params);
   prepare(bodies, connectivity, report.carried);
   const Incidence inc = inc_;
   // F(x) at the start, with the stiffness bound of the same geometry (or both as the last step
@@ -695,6 +700,7 @@ StepReport Physics<Dim>::step(const Bodies<Dim>& bodies, const Connectivity<Dim>
     element_pass(bodies, connectivity, params, true);
     cell_pass(bodies, connectivity, inc, params, {true, 0, 1, 0});
   }
+  bound_at_end_ = true;  // (at the start: if no sub-step runs, the step ends with it)
   const double safety = params.safety > 0 ? params.safety : Dim == 2 ? kSafety2D : kSafety3D;
   double remaining = dt;
   while (remaining > 0 && !report.capped) {
@@ -712,7 +718,7 @@ StepReport Physics<Dim>::step(const Bodies<Dim>& bodies, const Connectivity<Dim>
     const bool more = !report.capped && left >= 1e-12 * dt;
     open_pass(bodies, h);
     // The bound at the step's end is needed only if the next step may start from it.
-    const bool rows = more || connectivity.version != 0;
+    const bool rows = more || lists_kept;
     for (int s = 0; s < batch; ++s) {
       const bool last = s + 1 == batch;
       element_pass(bodies, connectivity, params, last && rows);
@@ -721,6 +727,7 @@ StepReport Physics<Dim>::step(const Bodies<Dim>& bodies, const Connectivity<Dim>
     report.substeps += batch;
     report.substep = h;
     remaining = more ? left : 0;
+    bound_at_end_ = rows;
   }
   for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
     const ChunkRange r = chunk_range(chunk, n);

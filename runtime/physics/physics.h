@@ -36,7 +36,9 @@ struct Connectivity {
   // Optional: non-zero names these exact lists (the same version must never be given for other
   // lists). Then a step() whose version, cells, positions, radii, active forces and stiffnesses
   // are bit for bit those the last step() ended with starts from the forces and bound it ended
-  // with instead of computing them again (the same bits; StepReport::carried).
+  // with instead of computing them again (the same bits; StepReport::carried). A step ends with
+  // that bound only when its version was also the step before's (lists that change every step
+  // would never use it), so the second step on new lists computes its start again.
   std::uint64_t version = 0;
   // Optional: a key >= 0 per simplex that stays with it while it lives (the complex's simplex
   // slot). The preferred measures are then cached per key rather than per position in the list,
@@ -149,6 +151,7 @@ class Physics {
   // the stiffnesses, and per cell the radius and active force (x_ holds the positions, force_
   // the forces and row_ / block_ the bound there).
   std::uint64_t last_version_ = 0;
+  bool bound_at_end_ = false;  // the last step's final pass took the bound (row_, block_)
   double last_kd_ = 0, last_kv_ = 0;
   std::vector<double> last_radius_, last_active_;
   std::vector<std::uint8_t> differs_;  // same_as_last()'s per-chunk result

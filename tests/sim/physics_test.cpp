@@ -414,8 +414,9 @@ TEST_CASE("A step that starts where the last ended takes its forces, to the bit"
     const physics::StepReport rb = without.step(b.bodies(), b.connectivity(), params, 0.1);
     INFO("step " << step);
     CHECK_FALSE(rb.carried);
-    // Carried exactly when the last step ended and nothing was changed since.
-    CHECK(ra.carried == (step > 0 && plan[step - 1] == kNone));
+    // Carried exactly when the last step ended with the bound (its lists were also the step
+    // before's: not so on the first step) and nothing was changed since.
+    CHECK(ra.carried == (step > 1 && plan[step - 1] == kNone));
     carried += ra.carried;
     CHECK(ra.substeps == rb.substeps);
     CHECK(a.mesh.x == b.mesh.x);
@@ -432,7 +433,7 @@ TEST_CASE("A step that starts where the last ended takes its forces, to the bit"
     }
     if (plan[step] == kStiffness) params.kd *= 1.1;
   }
-  CHECK(carried == 6);
+  CHECK(carried == 5);
   // The same in 3D, where the bound also weighs by the masses: a changed mass is a change.
   test::Mesh3 m = test::cube_grid(3, 3, 3, 2.0, 0.25, 5);
   const std::size_t n = m.x.size();
@@ -452,10 +453,34 @@ TEST_CASE("A step that starts where the last ended takes its forces, to the bit"
     without3.step({{t3.x, t3.y, t3.z}, {t3.vx, t3.vy, t3.vz}, t3.mass, t3.radius, {}},
                   physics::Connectivity<3>{edges, m.tetrahedra}, params, 0.1);
     INFO("3D step " << step);
-    CHECK(ra.carried == (step > 0 && step != 3));
+    CHECK(ra.carried == (step > 1 && step != 3));
     CHECK(s3.x == t3.x);
     CHECK(s3.vz == t3.vz);
     if (step == 2) s3.mass[4] *= 0.5, t3.mass[4] *= 0.5;
+  }
+}
+
+TEST_CASE("Lists that are new every step are never carried and give the bits of none", "[sim][physics]") {
+  // A new Connectivity::version every step (as the 3D mesh stage's flips give): no step can start
+  // from the last one's end, so none is carried, and the final passes skip the bound they would
+  // have taken for it. Nothing changes between steps, so one step whose lists do stay is carried.
+  Organism2 a(test::lattice(7, 6, 2.0), 1.0);
+  a.perturb(0.3, 17);
+  Organism2 b = a;
+  const Params params{.kd = 2, .kv = 0.5, .damping = 0.5};
+  Physics<2> renamed, plain;
+  for (int step = 0; step < 8; ++step) {
+    physics::Connectivity<2> versioned = a.connectivity();
+    // new lists every step but steps 5 and 6, whose lists are step 4's
+    versioned.version = static_cast<std::uint64_t>(100 + std::min(step, 4) + std::max(0, step - 6));
+    const physics::StepReport ra = renamed.step(a.bodies(), versioned, params, 0.1);
+    plain.step(b.bodies(), b.connectivity(), params, 0.1);
+    INFO("step " << step);
+    CHECK(ra.carried == (step == 6));  // step 5 ends with the bound (its lists were step 4's)
+    CHECK(a.mesh.x == b.mesh.x);
+    CHECK(a.mesh.y == b.mesh.y);
+    CHECK(a.vx == b.vx);
+    CHECK(a.vy == b.vy);
   }
 }
 

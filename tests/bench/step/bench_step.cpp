@@ -1,15 +1,21 @@
 // Full-step benchmark (issue 4): the 2D step of a genome at 10^3..10^6 cells,
 // without divisions (segmentation) and with them (a growing genome), with the
 // per-stage breakdown, bytes per cell, divisions per second and the machine's
-// memory bandwidth (STREAM triad) measured in the same run. Prints a table and
-// one JSON line. Not a test: nothing here asserts a time.
+// memory bandwidth (STREAM triad) measured in the same run. The segmentation sizes are
+// measured in interleaved rounds (every size once per round, the triad at each round's
+// start) and reported as the median round, and the 10^6 / 10^4 per-cell cost is taken
+// within each round: this host's memory bandwidth swings ~2x within minutes, and one pass
+// over the sizes let that decide the ratio. Prints a table and one JSON line. Not a test:
+// nothing here asserts a time.
+// usage: sds_bench_step [SECONDS] [MAX_CELLS] [THREADS] [MIN_CELLS] [CASE] [ROUNDS]
+#include <algorithm>
 #include <chrono>
+#include <memory>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
+#include <malloc.h>
 #include <random>
 #include <string>
-#include <unistd.h>
 #include <utility>
 #include <vector>
 
@@ -32,11 +38,11 @@ using bench::cpu_seconds;
 namespace {
 
 
-double rss_bytes() {
-  std::ifstream f("/proc/self/statm");
-  double pages = 0, resident = 0;
-  f >> pages >> resident;
-  return resident * static_cast<double>(sysconf(_SC_PAGESIZE));
+// Bytes the allocator has handed out and not had back (heap and mmap'd blocks): unlike the
+// resident set it falls when an organism is freed, so sizes built after others are counted too.
+double allocated_bytes() {
+  const struct mallinfo2 info = mallinfo2();
+  return static_cast<double>(info.uordblks) + static_cast<double>(info.hblkhd);
 }
 
 double triad_gbps() {
@@ -53,18 +59,102 @@ double triad_gbps() {
   return 24.0 * static_cast<double>(n) / best / 1e9;
 }
 
+// Appends item to a list, after sep unless the list is empty.
+void append(std::string& list, const char* sep, const std::string& item) {
+  if (!list.empty()) list += sep;
+  list += item;
+}
+
+std::string fmt_ratio(double q) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f", q);
+  return b;
+}
+
+// One organism of one size, kept between rounds.
+struct Sized {
+  int64_t cells = 0;
+  double bytes_per_cell = 0;
+  std::unique_ptr<Simulation> sim;
+  bool stopped = false;  // its run failed; not measured again
+};
+
+// What one measurement of one organism gives.
+struct Measurement {
+  int64_t steps = 0, cell_steps = 0;
+  double rate = 0, ns_per_cell = 0, cpu_ns = 0;
+  double stage[StageTimes::kStages] = {};
+  double diff_s = 0, diff_update_s = 0, diff_bytes = 0, it_per_solve = 0;
+  double substeps = 0, carried = 0, bandwidth = 0;  // the triad GB/s of the measurement's round
+  size_t final_cells = 0;
+};
+
+// Steps the organism for at least `budget` seconds (and two steps).
+Measurement measure(Sized& s, double budget, const char* name, int& failures) {
+  Measurement m;
+  Simulation& sim = *s.sim;
+  const Simulation& view = sim;  // const reads: no connectivity rebuild
+  StageTimes before = sim.times();
+  Simulation::DiffusionStats diff0 = sim.diffusion_stats();
+  const int64_t substeps0 = sim.physics_substeps(), carried0 = sim.physics_carried();
+  auto t0 = Clock::now();
+  const double cpu0 = cpu_seconds();
+  while (seconds_since(t0) < budget || m.steps < 2) {
+    m.cell_steps += static_cast<int64_t>(view.organism().complex.cell_count());
+    if (!sim.step()) {  // reported, and the measurement covers the steps done
+      std::printf("  (%s: the run stopped at step %lld: %s)\n", name, static_cast<long long>(sim.steps_done()),
+                  sim.error().message.c_str());
+      failures += 1;
+      s.stopped = true;
+      break;
+    }
+    ++m.steps;
+  }
+  if (m.steps == 0) return m;
+  const double total = seconds_since(t0);
+  // CPU time of the process per cell-step: robust against other load on the machine with
+  // one thread (with more it also counts the workers' short spin between sections).
+  m.cpu_ns = 1e9 * (cpu_seconds() - cpu0) / static_cast<double>(m.cell_steps);
+  for (int k = 0; k < StageTimes::kStages; ++k)
+    m.stage[k] = sim.times().seconds[static_cast<size_t>(k)] - before.seconds[static_cast<size_t>(k)];
+  m.rate = static_cast<double>(m.cell_steps) / total;
+  m.ns_per_cell = 1e9 / m.rate;
+  const Simulation::DiffusionStats& diff1 = sim.diffusion_stats();
+  m.diff_s = diff1.seconds - diff0.seconds;
+  m.diff_update_s = diff1.update_seconds - diff0.update_seconds;
+  m.diff_bytes = diff1.bytes - diff0.bytes;
+  const int64_t solves = diff1.solves - diff0.solves;
+  m.it_per_solve = solves ? static_cast<double>(diff1.iterations - diff0.iterations) / static_cast<double>(solves) : 0;
+  m.substeps = static_cast<double>(sim.physics_substeps() - substeps0) / static_cast<double>(m.steps);
+  m.carried = static_cast<double>(sim.physics_carried() - carried0) / static_cast<double>(m.steps);
+  m.final_cells = view.organism().complex.cell_count();
+  return m;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t h = v.size() / 2;
+  return v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  double budget = argc > 1 ? std::atof(argv[1]) : 2.0;  // seconds per measurement
+  double budget = argc > 1 ? std::atof(argv[1]) : 2.0;
   int64_t max_cells = argc > 2 ? std::atoll(argv[2]) : 1000000;
   int threads = argc > 3 ? std::atoi(argv[3]) : 2;
   int64_t min_cells = argc > 4 ? std::atoll(argv[4]) : 1000;
   std::string only = argc > 5 ? argv[5] : "";  // run only the cases whose name contains this
+  const int rounds = std::max(1, argc > 6 ? std::atoi(argv[6]) : 3);
   std::string root = SDS_SOURCE_DIR;
-  struct Case { const char* name; std::string path; };
-  std::vector<Case> cases = {{"segmentation (no divisions)", root + "/examples/segmentation.genome"},
-                             {"growth (divisions)", root + "/tests/e2e/run/grow.genome"}};
+  // Segmentation is measured in `rounds` interleaved rounds (every size once per round, the
+  // order reversed every other round, the triad bandwidth taken at the start of each), so the
+  // host's slow and quiet phases fall on every size alike; the growing genome once per size
+  // (it grows while measured).
+  struct Case { const char* name; std::string path; int rounds; };
+  std::vector<Case> cases = {{"segmentation (no divisions)", root + "/examples/segmentation.genome", rounds},
+                             {"growth (divisions)", root + "/tests/e2e/run/grow.genome", 1}};
   std::string err;
   auto jit = Jit::create(2, &err);
   if (!jit) {
@@ -73,29 +163,35 @@ int main(int argc, char** argv) {
   }
   double bw = triad_gbps();
   std::printf("memory bandwidth (STREAM triad): %.1f GB/s\n", bw);
-  std::printf("threads: %d; cpu ns: the process's CPU time per cell-step (with one thread, robust against other load); diff: the diffusion solver's memory traffic (bytes counted per pass, see diffusion.h) "
-              "per second, and as a fraction of the triad bandwidth; it/solve: CG iterations per protein solve; carry: the "
-              "fraction of steps whose physics started from the forces the last one ended with (nothing changed between)\n",
-              threads);
-  std::printf("%-28s %9s %7s %12s %9s %9s %9s %8s %8s %8s %8s %8s %8s %8s %7s %7s %7s %6s\n", "genome", "cells", "steps",
-              "cell-steps/s", "ns/cell", "cpu ns", "B/cell", "kernel%", "protein%", "growth%", "action%", "physic%", "mesh%",
-              "diffGB/s", "of bw", "it/solve", "substep", "carry");
-  std::string json = "{\"bench\":\"step\",\"threads\":" + std::to_string(threads) +
-                     ",\"bandwidth_gbps\":" + std::to_string(bw) + ",\"results\":[";
-  std::vector<std::pair<int64_t, double>> seg_cost;
-  int failures = 0;  // segmentation: cells, ns per cell-step
+  std::printf("threads: %d; rounds: %d (segmentation; each row is the round of median cell-steps/s, `range` the "
+              "slowest and fastest rounds, `triad` the bandwidth measured at that round's start); cpu ns: the process's "
+              "CPU time per cell-step (with one thread, robust against other load); B/cell: heap bytes the organism "
+              "and its simulation hold per cell after the first step; diff: the diffusion solver's memory "
+              "traffic (bytes counted per pass, see diffusion.h) per second, and as a fraction of the round's triad "
+              "bandwidth; it/solve: CG iterations per protein solve; carry: the fraction of steps whose physics started "
+              "from the forces the last one ended with (nothing changed between)\n",
+              threads, rounds);
+  std::printf("%-28s %9s %7s %12s %19s %9s %9s %9s %8s %8s %8s %8s %8s %8s %8s %7s %6s %7s %7s %6s\n", "genome", "cells",
+              "steps", "cell-steps/s", "range", "ns/cell", "cpu ns", "B/cell", "kernel%", "protein%", "growth%",
+              "action%", "physic%", "mesh%", "diffGB/s", "of bw", "triad", "it/solve", "substep", "carry");
+  std::string json = "{\"bench\":\"step\",\"threads\":" + std::to_string(threads) + ",\"rounds\":" +
+                     std::to_string(rounds) + ",\"bandwidth_gbps\":" + std::to_string(bw) + ",\"results\":[";
+  // Segmentation, per round: the cells and ns per cell-step of every size.
+  std::vector<std::vector<std::pair<int64_t, double>>> seg_rounds;
+  int failures = 0;
   bool first = true;
   for (const Case& c : cases) {
     if (!only.empty() && std::string(c.name).find(only) == std::string::npos) continue;
     Prepared p = bench::prepare(c.path, "bench");
     auto ck = jit->compile(p.kernel, &err);
+    std::vector<Sized> sizes;
     for (int64_t n = min_cells; n <= max_cells; n *= 10) {
       model::Model m = p.model;
       m.shape.kind = model::ShapeKind::Disk;
       m.shape.cells = n;
       m.shape.a = 0.5 * std::sqrt(static_cast<double>(n));  // spacing about 1
       m.world.max_cells = std::max<int64_t>(m.world.max_cells, 100 * n);  // the genome's cap is for its own embryo
-      double rss0 = rss_bytes();
+      const double heap0 = allocated_bytes();
       auto org = make_embryo(m, p.params, &err);
       if (!org) {
         std::fprintf(stderr, "%s at %lld cells: cannot build the embryo: %s\n", c.name, static_cast<long long>(n), err.c_str());
@@ -106,78 +202,89 @@ int main(int argc, char** argv) {
       SdsKernelFn fn = ck->fn;
       spec.kernel = [fn](const SdsCells* a, const SdsGlobals* g, const SdsOutputs* o, int64_t b, int64_t e) { fn(a, g, o, b, e); };
       spec.max_cells = 100 * n;
-      Simulation sim(spec, std::move(*org), threads);
-      const Simulation& view = sim;  // const reads: no connectivity rebuild
-      int64_t cells0 = static_cast<int64_t>(view.organism().complex.cell_count());
-      if (!sim.step()) { std::fprintf(stderr, "step failed: %s\n", sim.error().message.c_str()); return 1; }
-      double bytes_per_cell = (rss_bytes() - rss0) / static_cast<double>(cells0);
-      StageTimes before = sim.times();
-      Simulation::DiffusionStats diff0 = sim.diffusion_stats();
-      const int64_t substeps0 = sim.physics_substeps(), carried0 = sim.physics_carried();
-      int64_t steps = 0, cell_steps = 0;
-      auto t0 = Clock::now();
-      const double cpu0 = cpu_seconds();
-      while (seconds_since(t0) < budget || steps < 2) {
-        cell_steps += static_cast<int64_t>(view.organism().complex.cell_count());
-        if (!sim.step()) {  // reported, and the measurement covers the steps done
-          std::printf("  (%s: the run stopped at step %lld: %s)\n", c.name, static_cast<long long>(sim.steps_done()),
-                      sim.error().message.c_str());
-          failures += 1;
-          break;
-        }
-        ++steps;
+      Sized s;
+      s.sim = std::make_unique<Simulation>(spec, std::move(*org), threads);
+      s.cells = static_cast<int64_t>(static_cast<const Simulation&>(*s.sim).organism().complex.cell_count());
+      if (!s.sim->step()) { std::fprintf(stderr, "step failed: %s\n", s.sim->error().message.c_str()); return 1; }
+      s.bytes_per_cell = (allocated_bytes() - heap0) / static_cast<double>(s.cells);
+      sizes.push_back(std::move(s));
+    }
+    // per size, its measurement in every round
+    std::vector<std::vector<Measurement>> got(sizes.size());
+    for (int r = 0; r < c.rounds; ++r) {
+      const double round_bw = r == 0 ? bw : triad_gbps();
+      std::vector<std::pair<int64_t, double>> costs;
+      for (size_t k = 0; k < sizes.size(); ++k) {
+        const size_t i = r % 2 ? sizes.size() - 1 - k : k;
+        if (sizes[i].stopped) continue;
+        Measurement m = measure(sizes[i], budget, c.name, failures);
+        if (m.steps == 0) continue;
+        m.bandwidth = round_bw;
+        costs.push_back({sizes[i].cells, m.ns_per_cell});
+        got[i].push_back(m);
       }
-      if (steps == 0) continue;
-      double total = seconds_since(t0);
-      // CPU time of the process per cell-step: robust against other load on the machine with
-      // one thread (with more it also counts the workers' short spin between sections).
-      const double cpu_ns = 1e9 * (cpu_seconds() - cpu0) / static_cast<double>(cell_steps);
-      double stage[StageTimes::kStages], sum = 0;
-      for (int s = 0; s < StageTimes::kStages; ++s) {
-        stage[s] = sim.times().seconds[static_cast<size_t>(s)] - before.seconds[static_cast<size_t>(s)];
-        sum += stage[s];
+      if (c.path.find("segmentation") != std::string::npos) {
+        std::sort(costs.begin(), costs.end());
+        seg_rounds.push_back(costs);
       }
-      double rate = static_cast<double>(cell_steps) / total;
-      double ns_per_cell = 1e9 / rate;
-      const Simulation::DiffusionStats& diff1 = sim.diffusion_stats();
-      double diff_s = diff1.seconds - diff0.seconds, diff_bytes = diff1.bytes - diff0.bytes;
-      double diff_gbps = diff_s > 0 ? diff_bytes / diff_s / 1e9 : 0;
-      int64_t solves = diff1.solves - diff0.solves;
-      double it_per_solve = solves ? static_cast<double>(diff1.iterations - diff0.iterations) / static_cast<double>(solves) : 0;
-      if (c.path.find("segmentation") != std::string::npos) seg_cost.push_back({cells0, ns_per_cell});
-      const double substeps = static_cast<double>(sim.physics_substeps() - substeps0) / static_cast<double>(steps);
-      const double carried = static_cast<double>(sim.physics_carried() - carried0) / static_cast<double>(steps);
-      std::printf("%-28s %9lld %7lld %12.4g %9.1f %9.1f %9.0f %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %8.2f %6.0f%% %7.1f %7.1f %5.0f%%\n",
-                  c.name, static_cast<long long>(cells0), static_cast<long long>(steps), rate, ns_per_cell,
-                  cpu_ns, bytes_per_cell, 100 * stage[0] / sum, 100 * stage[1] / sum, 100 * stage[2] / sum,
-                  100 * stage[3] / sum, 100 * stage[4] / sum, 100 * stage[5] / sum, diff_gbps, 100 * diff_gbps / bw,
-                  it_per_solve, substeps, 100 * carried);
+    }
+    for (size_t i = 0; i < sizes.size(); ++i) {
+      if (got[i].empty()) continue;
+      std::vector<Measurement> by_rate = got[i];
+      std::sort(by_rate.begin(), by_rate.end(), [](const Measurement& a, const Measurement& b) { return a.rate < b.rate; });
+      const Measurement& m = by_rate[(by_rate.size() - 1) / 2];  // the median round (the lower of two)
+      double sum = 0;
+      for (double t : m.stage) sum += t;
+      const double diff_gbps = m.diff_s > 0 ? m.diff_bytes / m.diff_s / 1e9 : 0;
+      char range[40];
+      std::snprintf(range, sizeof range, "%.3g-%.3g", by_rate.front().rate, by_rate.back().rate);
+      std::printf("%-28s %9lld %7lld %12.4g %19s %9.1f %9.1f %9.0f %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %8.2f %6.0f%% %6.1f %7.1f %7.1f %5.0f%%\n",
+                  c.name, static_cast<long long>(sizes[i].cells), static_cast<long long>(m.steps), m.rate, range,
+                  m.ns_per_cell, m.cpu_ns, sizes[i].bytes_per_cell, 100 * m.stage[0] / sum, 100 * m.stage[1] / sum,
+                  100 * m.stage[2] / sum, 100 * m.stage[3] / sum, 100 * m.stage[4] / sum, 100 * m.stage[5] / sum,
+                  diff_gbps, 100 * diff_gbps / m.bandwidth, m.bandwidth, m.it_per_solve, m.substeps, 100 * m.carried);
       std::fflush(stdout);
-      char buf[900];
+      std::string rates;
+      for (const Measurement& g : got[i]) append(rates, ",", std::to_string(g.rate));
+      char buf[1100];
       std::snprintf(buf, sizeof buf,
                     "%s{\"genome\":\"%s\",\"cells\":%lld,\"final_cells\":%zu,\"steps\":%lld,\"cell_steps_per_s\":%.6g,"
+                    "\"rounds_cell_steps_per_s\":[%s],"
                     "\"ns_per_cell_step\":%.4g,\"cpu_ns_per_cell_step\":%.4g,\"bytes_per_cell\":%.0f,\"stage_seconds\":{\"kernel\":%.4g,\"proteins\":%.4g,"
                     "\"growth\":%.4g,\"actions\":%.4g,\"physics\":%.4g,\"mesh\":%.4g},\"diffusion\":{\"solve_seconds\":%.4g,"
                     "\"update_seconds\":%.4g,\"bytes\":%.6g,\"gbps\":%.4g,\"fraction_of_bandwidth\":%.4g,"
-                    "\"iterations_per_solve\":%.3g},\"physics_substeps_per_step\":%.3g,\"physics_carried\":%.3g}",
-                    first ? "" : ",", c.name, static_cast<long long>(cells0), view.organism().complex.cell_count(),
-                    static_cast<long long>(steps), rate, ns_per_cell, cpu_ns, bytes_per_cell, stage[0], stage[1], stage[2],
-                    stage[3], stage[4], stage[5], diff_s, diff1.update_seconds - diff0.update_seconds, diff_bytes,
-                    diff_gbps, diff_gbps / bw, it_per_solve, substeps, carried);
+                    "\"iterations_per_solve\":%.3g},\"bandwidth_gbps\":%.4g,\"physics_substeps_per_step\":%.3g,\"physics_carried\":%.3g}",
+                    first ? "" : ",", c.name, static_cast<long long>(sizes[i].cells), m.final_cells,
+                    static_cast<long long>(m.steps), m.rate, rates.c_str(), m.ns_per_cell, m.cpu_ns, sizes[i].bytes_per_cell,
+                    m.stage[0], m.stage[1], m.stage[2], m.stage[3], m.stage[4], m.stage[5], m.diff_s, m.diff_update_s,
+                    m.diff_bytes, diff_gbps, diff_gbps / m.bandwidth, m.it_per_solve, m.bandwidth, m.substeps, m.carried);
       json += buf;
       first = false;
     }
   }
-  // Scaling: per-cell cost at the largest size against 10^4 cells (segmentation).
-  double ratio = 0;
-  for (const auto& [cells, ns] : seg_cost)
-    if (cells >= 5000 && cells < 50000)
-      for (const auto& [big, big_ns] : seg_cost)
-        if (big == seg_cost.back().first && big > cells) ratio = big_ns / ns;
-  if (ratio > 0)
-    std::printf("per-cell cost at %lld cells / at ~10^4 cells (segmentation): %.2f\n",
-                static_cast<long long>(seg_cost.back().first), ratio);
-  json += "],\"scaling_ratio\":" + std::to_string(ratio) + ",\"failed_runs\":" + std::to_string(failures);
+  // Scaling: per-cell cost at the largest size against ~10^4 cells (segmentation), per round
+  // (both sizes measured within the same round), and the median over the rounds.
+  std::vector<double> ratios;
+  int64_t small = 0, big = 0;
+  for (const auto& costs : seg_rounds) {
+    if (costs.empty()) continue;
+    for (const auto& [cells, ns] : costs)
+      if (cells >= 5000 && cells < 50000 && costs.back().first > cells) {
+        ratios.push_back(costs.back().second / ns);
+        small = cells, big = costs.back().first;
+      }
+  }
+  const double ratio = median(ratios);
+  if (!ratios.empty()) {
+    std::string each;
+    for (double q : ratios) append(each, ", ", fmt_ratio(q));
+    std::printf("per-cell cost at %lld cells / at %lld cells (segmentation), median of %zu rounds: %.2f (rounds: %s)\n",
+                static_cast<long long>(big), static_cast<long long>(small), ratios.size(), ratio, each.c_str());
+  }
+  std::string round_ratios;
+  for (double q : ratios) append(round_ratios, ",", std::to_string(q));
+  json += "],\"scaling_ratio\":" + std::to_string(ratio) + ",\"scaling_ratio_rounds\":[" + round_ratios +
+          "],\"failed_runs\":" + std::to_string(failures);
   // Divisions per second: internal divisions in random directions on a 10^5-cell disk.
   {
     Complex k = mesh::disk_embryo(182, 1.0, 0.0, 1);

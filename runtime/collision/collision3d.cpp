@@ -166,6 +166,37 @@ bool Detector3::adjacent_triangle(std::int32_t v, const std::array<std::int32_t,
   return false;
 }
 
+// Dense grid: near_tested_[g] = whether a tested cell lies in the 3 × 3 × 3 block of grid cells
+// around g (clipped to the grid), from the buckets' counts: the occupancy dilated by one cell
+// along x, then y, then z.
+void Detector3::mark_near_tested() {
+  const std::size_t cells = table_size_;
+  near_tested_.resize(cells);
+  scratch_near_.resize(cells);
+  for (std::size_t g = 0; g < cells; ++g) near_tested_[g] = bucket_offset_[g + 1] != bucket_offset_[g];
+  // One pass: out[g] = in[g − stride] | in[g] | in[g + stride] where those lie within the
+  // axis of that stride (extent cells along it, in blocks of extent · stride cells).
+  auto dilate = [&](const std::vector<std::uint8_t>& in, std::vector<std::uint8_t>& out, std::size_t stride,
+                    std::size_t extent) {
+    const std::size_t block = stride * extent;
+    for (std::size_t b = 0; b < cells; b += block)
+      for (std::size_t a = 0; a < extent; ++a)
+        for (std::size_t r = 0; r < stride; ++r) {
+          const std::size_t g = b + a * stride + r;
+          std::uint8_t v = in[g];
+          if (a > 0) v |= in[g - stride];
+          if (a + 1 < extent) v |= in[g + stride];
+          out[g] = v;
+        }
+  };
+  const std::size_t nx = static_cast<std::size_t>(gx_), ny = static_cast<std::size_t>(gy_),
+                    nz = static_cast<std::size_t>(gz_);
+  dilate(near_tested_, scratch_near_, 1, nx);
+  dilate(scratch_near_, near_tested_, nx, ny);
+  dilate(near_tested_, scratch_near_, nx * ny, nz);
+  near_tested_.swap(scratch_near_);
+}
+
 void Detector3::build_hash(const Mesh3& mesh, const Params3& params) {
   const std::size_t n = mesh.x.size();
   // Cell size: the root-mean-square edge length of the tetrahedra, from at most ~4096 of them
@@ -186,9 +217,7 @@ void Detector3::build_hash(const Mesh3& mesh, const Params3& params) {
   if (!hashed_) return;
   inv_h_ = 1 / h_;
   stats_.cell_size = h_;
-  cell_i_.resize(n);
-  cell_j_.resize(n);
-  cell_k_.resize(n);
+  cell_.resize(n);
   const double limit = kGridLimit;
   auto grid = [this, limit](double c, std::int32_t& g) {  // floor(c / h) without libm
     const double q = c * inv_h_;
@@ -201,13 +230,13 @@ void Detector3::build_hash(const Mesh3& mesh, const Params3& params) {
                         std::numeric_limits<std::int32_t>::max()};
   std::int32_t hi[3] = {kUnhashed, kUnhashed, kUnhashed};
   for (std::size_t v = 0; v < n; ++v) {
-    if (!grid(mesh.x[v], cell_i_[v]) || !grid(mesh.y[v], cell_j_[v]) || !grid(mesh.z[v], cell_k_[v])) {
-      cell_i_[v] = kUnhashed;
+    if (!grid(mesh.x[v], cell_[v].i) || !grid(mesh.y[v], cell_[v].j) || !grid(mesh.z[v], cell_[v].k)) {
+      cell_[v].i = kUnhashed;
       continue;
     }
-    lo[0] = std::min(lo[0], cell_i_[v]), hi[0] = std::max(hi[0], cell_i_[v]);
-    lo[1] = std::min(lo[1], cell_j_[v]), hi[1] = std::max(hi[1], cell_j_[v]);
-    lo[2] = std::min(lo[2], cell_k_[v]), hi[2] = std::max(hi[2], cell_k_[v]);
+    lo[0] = std::min(lo[0], cell_[v].i), hi[0] = std::max(hi[0], cell_[v].i);
+    lo[1] = std::min(lo[1], cell_[v].j), hi[1] = std::max(hi[1], cell_[v].j);
+    lo[2] = std::min(lo[2], cell_[v].k), hi[2] = std::max(hi[2], cell_[v].k);
   }
   // A compact organism gets a dense grid (no hash collisions to reject, and the cells of one
   // grid row are consecutive buckets); a sprawling one the hash table, whose size follows the
@@ -227,15 +256,16 @@ void Detector3::build_hash(const Mesh3& mesh, const Params3& params) {
   bucket_offset_.assign(table_size_ + 1, 0);
   const bool all = mesh.tested.size() != n;
   for (std::size_t v = 0; v < n; ++v)
-    if (cell_i_[v] != kUnhashed && (all || mesh.tested[v]))
-      ++bucket_offset_[bucket_of(cell_i_[v], cell_j_[v], cell_k_[v]) + 1];
+    if (cell_[v].i != kUnhashed && (all || mesh.tested[v]))
+      ++bucket_offset_[bucket_of(cell_[v].i, cell_[v].j, cell_[v].k) + 1];
   for (std::size_t b = 0; b < table_size_; ++b) bucket_offset_[b + 1] += bucket_offset_[b];
+  if (dense_) mark_near_tested();
   bucket_items_.resize(bucket_offset_[table_size_]);
   bucket_cursor_.assign(bucket_offset_.begin(), bucket_offset_.end() - 1);
   for (std::size_t v = 0; v < n; ++v) {
-    if (cell_i_[v] == kUnhashed || !(all || mesh.tested[v])) continue;
-    const std::size_t b = static_cast<std::size_t>(bucket_of(cell_i_[v], cell_j_[v], cell_k_[v]));
-    bucket_items_[bucket_cursor_[b]++] = {cell_i_[v], cell_j_[v],  cell_k_[v], static_cast<std::uint32_t>(v),
+    if (cell_[v].i == kUnhashed || !(all || mesh.tested[v])) continue;
+    const std::size_t b = static_cast<std::size_t>(bucket_of(cell_[v].i, cell_[v].j, cell_[v].k));
+    bucket_items_[bucket_cursor_[b]++] = {cell_[v].i, cell_[v].j,  cell_[v].k, static_cast<std::uint32_t>(v),
                                           mesh.x[v],  mesh.y[v], mesh.z[v]};
   }
 }
@@ -261,13 +291,29 @@ const std::vector<std::int32_t>& Detector3::find_penetrations(const Mesh3& mesh,
     std::size_t tests = 0;
     for (std::size_t ti = range.begin; ti < range.end; ++ti) {
       const auto& t = mesh.tets[ti];
+      const GridCell c0 = cell_[t[0]], c1 = cell_[t[1]], c2 = cell_[t[2]], c3 = cell_[t[3]];
+      if (c0.i == kUnhashed || c1.i == kUnhashed || c2.i == kUnhashed || c3.i == kUnhashed)
+        continue;  // a corner beyond the grid (or not a number)
+      // The grid range of the box: the corners' own grid cells (already known from hashing).
+      const std::int32_t i0 = std::min({c0.i, c1.i, c2.i, c3.i}), i1 = std::max({c0.i, c1.i, c2.i, c3.i});
+      const std::int32_t j0 = std::min({c0.j, c1.j, c2.j, c3.j}), j1 = std::max({c0.j, c1.j, c2.j, c3.j});
+      const std::int32_t k0 = std::min({c0.k, c1.k, c2.k, c3.k}), k1 = std::max({c0.k, c1.k, c2.k, c3.k});
+      const double cells = (double(i1) - i0 + 1) * (double(j1) - j0 + 1) * (double(k1) - k0 + 1);
+      const bool stretched = cells > static_cast<double>(n) + 64;  // scan the cells directly
+      // In a dense grid, a box of at most 3 grid cells a side lies in the 3 × 3 × 3 block
+      // around (i0 + 1, j0 + 1, k0 + 1) (around the last cell of a side where that one is past
+      // the grid): when no tested cell is in that block (a tetrahedron away from the surface),
+      // the box holds none either, and the tetrahedron is left before its positions are read.
+      if (dense_ && i1 - i0 <= 2 && j1 - j0 <= 2 && k1 - k0 <= 2) {
+        const std::int32_t ci = std::min<std::int32_t>(i0 + 1, g0_[0] + static_cast<std::int32_t>(gx_) - 1);
+        const std::int32_t cj = std::min<std::int32_t>(j0 + 1, g0_[1] + static_cast<std::int32_t>(gy_) - 1);
+        const std::int32_t ck = std::min<std::int32_t>(k0 + 1, g0_[2] + static_cast<std::int32_t>(gz_) - 1);
+        if (!near_tested_[static_cast<std::size_t>(bucket_of(ci, cj, ck))]) continue;
+      }
       const std::array<Vec, 4> p{at(mesh, t[0]), at(mesh, t[1]), at(mesh, t[2]), at(mesh, t[3])};
       Vec lo = p[0], hi = p[0];
       for (int c = 1; c < 4; ++c)
         for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], p[c][d]), hi[d] = std::max(hi[d], p[c][d]);
-      if (cell_i_[t[0]] == kUnhashed || cell_i_[t[1]] == kUnhashed || cell_i_[t[2]] == kUnhashed ||
-          cell_i_[t[3]] == kUnhashed)
-        continue;  // a corner beyond the grid (or not a number)
       // The rare slow path: a candidate inside the box, not a corner.
       auto test_inside = [&](std::uint32_t v, const Vec& q) {
         ++tests;
@@ -281,17 +327,9 @@ const std::vector<std::int32_t>& Detector3::find_penetrations(const Mesh3& mesh,
         if ((u == t[0]) | (u == t[1]) | (u == t[2]) | (u == t[3])) return;
         test_inside(v, q);
       };
-      // The grid range of the box: the corners' own grid cells (already known from hashing).
-      const std::int32_t i0 = std::min({cell_i_[t[0]], cell_i_[t[1]], cell_i_[t[2]], cell_i_[t[3]]});
-      const std::int32_t i1 = std::max({cell_i_[t[0]], cell_i_[t[1]], cell_i_[t[2]], cell_i_[t[3]]});
-      const std::int32_t j0 = std::min({cell_j_[t[0]], cell_j_[t[1]], cell_j_[t[2]], cell_j_[t[3]]});
-      const std::int32_t j1 = std::max({cell_j_[t[0]], cell_j_[t[1]], cell_j_[t[2]], cell_j_[t[3]]});
-      const std::int32_t k0 = std::min({cell_k_[t[0]], cell_k_[t[1]], cell_k_[t[2]], cell_k_[t[3]]});
-      const std::int32_t k1 = std::max({cell_k_[t[0]], cell_k_[t[1]], cell_k_[t[2]], cell_k_[t[3]]});
-      const double cells = (double(i1) - i0 + 1) * (double(j1) - j0 + 1) * (double(k1) - k0 + 1);
-      if (cells > static_cast<double>(n) + 64) {  // a stretched tetrahedron: scan the cells directly
+      if (stretched) {
         for (std::uint32_t v = 0; v < n; ++v)
-          if (cell_i_[v] != kUnhashed && (mesh.tested.size() != n || mesh.tested[v]))
+          if (cell_[v].i != kUnhashed && (mesh.tested.size() != n || mesh.tested[v]))
             test(v, at(mesh, static_cast<std::int32_t>(v)));
         continue;
       }

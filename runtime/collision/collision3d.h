@@ -171,7 +171,16 @@ class Detector3 {
     std::uint32_t v;
     double x, y, z;
   };
-  std::vector<std::int32_t> cell_i_, cell_j_, cell_k_;
+  // Each cell's grid cell, its three indices together (the tetrahedron scan reads a corner's
+  // three at once: one cache line, not three); i = kUnhashed for a cell outside the grid.
+  struct GridCell {
+    std::int32_t i, j, k;
+  };
+  std::vector<GridCell> cell_;
+  // Dense grid: per grid cell, whether a tested cell lies within one grid cell of it (see
+  // mark_near_tested()), and that pass's scratch.
+  std::vector<std::uint8_t> near_tested_, scratch_near_;
+  void mark_near_tested();
   std::vector<std::uint32_t> bucket_offset_, bucket_cursor_;
   std::vector<Item> bucket_items_;
   std::size_t table_size_ = 0;

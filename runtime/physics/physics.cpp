@@ -231,7 +231,7 @@ double Physics<Dim>::stiffness_bound(const Bodies<Dim>& bodies, const Connectivi
                                      std::vector<double>* blocks) {
   Physics<Dim> physics;  // the bound step() takes at these positions (the passes leave the bodies as they are)
   physics.prepare(bodies, connectivity, false);
-  physics.element_pass(bodies, connectivity, params, true);
+  physics.element_pass(connectivity, params, true);
   physics.cell_pass(bodies, connectivity, physics.inc_, params, {true, 0, 1, 0});
   if (rows) *rows = physics.row_;
   if (blocks) *blocks = physics.block_;
@@ -313,49 +313,27 @@ void corner_blocks(const Measure<3>& m, const std::array<Vec<3>, 4>& p, double e
 
 }  // namespace
 
-// Per edge and per simplex, in one parallel section (edge chunks, then simplex chunks), at the
-// positions x_ (cells' coordinates interleaved): the factor of each element's force, an edge's
-// 2kd (|e| − L0) / |e| (its force on the first cell is that times e) and a simplex's
-// −2kv (vol − vol*) (its force on a corner is that times the measure's gradient there; in 3D
-// the factor is over 6 and the gradient times 6), with `rows` also the simplex's Hessian bound and
-// in 3D its parts of the block bound. The cell pass recomputes the directions from the same
-// positions: one value per element instead of Dim per edge and Dim (Dim + 1) per simplex in
-// memory (in 2D the same bits as storing the forces per element).
+// Per simplex, in parallel chunks, at the positions x_ (cells' coordinates interleaved): the
+// factor of its force, −2kv (vol − vol*) (its force on a corner is that times the measure's
+// gradient there; in 3D the factor is over 6 and the gradient times 6), with `rows` also the
+// simplex's Hessian bound and in 3D its parts of the block bound. The cell pass recomputes the
+// directions from the same positions: one value per simplex instead of Dim (Dim + 1) in memory
+// (in 2D the same bits as storing the forces per element). The edges need no pass of their own:
+// the cell pass computes an edge's factor from its two ends (measured: 1-2% faster in 2D than
+// a factor per edge stored here and gathered there, the same in 3D).
 template <int Dim>
-void Physics<Dim>::element_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
-                                const Params& params, bool rows) {
+void Physics<Dim>::element_pass(const Connectivity<Dim>& connectivity, const Params& params, bool rows) {
   constexpr int C = Dim + 1;
-  const std::size_t edges = connectivity.edges.size(), simplices = connectivity.simplices.size();
-  edge_scale_.resize(edges);
+  const std::size_t simplices = connectivity.simplices.size();
   simplex_scale_.resize(simplices);
   if (rows) {
     simplex_row_.resize(simplices);
     if constexpr (Dim == 3) corner_block_.resize(simplices * C);
   }
-  const std::size_t edge_chunks = chunk_count(edges);
-  const double two_kd = 2 * params.kd, two_kv = 2 * params.kv;
+  const double two_kv = 2 * params.kv;
   const double* x = x_.data();
-  const double* radius = bodies.radius.data();
-  for_chunks(runner, edge_chunks + chunk_count(simplices), [&](std::size_t chunk) {
-    if (chunk < edge_chunks) {
-      const ChunkRange r = chunk_range(chunk, edges);
-      double* out = edge_scale_.data();
-      for (std::size_t i = r.begin; i < r.end; ++i) {
-        const auto e = connectivity.edges[i];
-        const double* a = x + static_cast<std::size_t>(e[0]) * Dim;
-        const double* b = x + static_cast<std::size_t>(e[1]) * Dim;
-        double length2 = 0;
-        for (int k = 0; k < Dim; ++k) {
-          const double d = b[k] - a[k];
-          length2 += d * d;
-        }
-        const double length = std::sqrt(length2);
-        // Coincident cells have no direction to push along: no force.
-        out[i] = length > 0 ? two_kd * (length - (radius[e[0]] + radius[e[1]])) / length : 0.0;
-      }
-      return;
-    }
-    const ChunkRange r = chunk_range(chunk - edge_chunks, simplices);
+  for_chunks(runner, chunk_count(simplices), [&](std::size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, simplices);
     for (std::size_t s = r.begin; s < r.end; ++s) {
       const auto& simplex = connectivity.simplices[s];
       const double* p[C];
@@ -447,15 +425,14 @@ void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>&
     if constexpr (Dim == 3) block_.resize(n);
   }
   const bool active = !bodies.active_force[0].empty();
-  const double edge_row = kEdgeCurvature * params.kd;
+  const double edge_row = kEdgeCurvature * params.kd, two_kd = 2 * params.kd;
   for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
     const ChunkRange r = chunk_range(chunk, n);
     const std::int32_t* edge_start = incidence.edge_start.data();
-    const std::int32_t* edge_items = incidence.edges.data();
     const std::int32_t* other = edge_other_.data();
     const std::int32_t* simplex_start = incidence.simplex_start.data();
     const std::int32_t* corner_items = incidence.simplices.data();
-    const double* edge_scale = edge_scale_.data();
+    const double* radius = bodies.radius.data();
     const double* simplex_scale = simplex_scale_.data();
     const double* x = x_.data();
     double* x_next = x_next_.data();
@@ -464,12 +441,21 @@ void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>&
       double f[Dim];
       for (int k = 0; k < Dim; ++k) f[k] = active ? bodies.active_force[k][i] : 0.0;
       for (std::int32_t j = edge_start[i]; j < edge_start[i + 1]; ++j) {
-        const std::int32_t item = edge_items[j];
-        const double* xo = x + static_cast<std::size_t>(other[j]) * Dim;
-        // The edge's force on its first cell is scale (second − first); on the second cell minus
-        // that, which is exactly scale (first − second): scale (x_other − x_i) either way.
-        const double scale = edge_scale[item >> 1];
-        for (int k = 0; k < Dim; ++k) f[k] += scale * (xo[k] - xi[k]);
+        const std::size_t o = static_cast<std::size_t>(other[j]);
+        const double* xo = x + o * Dim;
+        // The edge's factor 2kd (|e| − (r_a + r_b)) / |e|, from either end the same bits (the
+        // difference only changes sign; sums commute). Its force on the first cell is that
+        // times (second − first); on the second cell minus that, which is exactly factor ×
+        // (first − second): factor (x_other − x_i) either way.
+        double d[Dim], length2 = 0;
+        for (int k = 0; k < Dim; ++k) {
+          d[k] = xo[k] - xi[k];
+          length2 += d[k] * d[k];
+        }
+        const double length = std::sqrt(length2);
+        // Coincident cells have no direction to push along: no force.
+        const double scale = length > 0 ? two_kd * (length - (radius[i] + radius[o])) / length : 0.0;
+        for (int k = 0; k < Dim; ++k) f[k] += scale * d[k];
       }
       for (std::int32_t j = simplex_start[i]; j < simplex_start[i + 1]; ++j) {
         double g[Dim];
@@ -697,7 +683,7 @@ StepReport Physics<Dim>::step(const Bodies<Dim>& bodies, const Connectivity<Dim>
   // half kick and damping, and within a batch the next sub-step's half kick and drift. A batch's
   // last sub-step also takes the bound, for the next batch or the next step.
   if (!report.carried) {
-    element_pass(bodies, connectivity, params, true);
+    element_pass(connectivity, params, true);
     cell_pass(bodies, connectivity, inc, params, {true, 0, 1, 0});
   }
   bound_at_end_ = true;  // (at the start: if no sub-step runs, the step ends with it)
@@ -721,7 +707,7 @@ StepReport Physics<Dim>::step(const Bodies<Dim>& bodies, const Connectivity<Dim>
     const bool rows = more || lists_kept;
     for (int s = 0; s < batch; ++s) {
       const bool last = s + 1 == batch;
-      element_pass(bodies, connectivity, params, last && rows);
+      element_pass(connectivity, params, last && rows);
       cell_pass(bodies, connectivity, inc, params, {last && rows, h, damp, last ? 0.0 : h});
     }
     report.substeps += batch;

@@ -125,7 +125,7 @@ class Physics {
     double open;   // length of the sub-step to open (first half kick, drift), 0: none
   };
   Incidence incidence(const Connectivity<Dim>& connectivity, std::size_t cells);
-  void element_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params, bool rows);
+  void element_pass(const Connectivity<Dim>& connectivity, const Params& params, bool rows);
   void cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Incidence& incidence,
                  const Params& params, const CellUpdate& update);
   void open_pass(const Bodies<Dim>& bodies, double h);
@@ -155,9 +155,9 @@ class Physics {
   double last_kd_ = 0, last_kv_ = 0;
   std::vector<double> last_radius_, last_active_;
   std::vector<std::uint8_t> differs_;  // same_as_last()'s per-chunk result
-  // Per edge and per simplex the factor of its force (see element_pass()); per simplex its
-  // Hessian eigenvalue bound; per edge incidence (Incidence::edges) the other cell.
-  std::vector<double> edge_scale_, simplex_scale_, simplex_row_;
+  // Per simplex the factor of its force (see element_pass()) and its Hessian eigenvalue bound;
+  // per edge incidence (Incidence::edges) the other cell.
+  std::vector<double> simplex_scale_, simplex_row_;
   std::vector<std::int32_t> edge_other_;
   // Per simplex incidence (Incidence::simplices) the cells of the face opposite the corner: in
   // 3D (o, a, b), ordered so that the corner's volume gradient is (x_a − x_o) × (x_b − x_o) / 6;

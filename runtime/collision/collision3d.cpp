@@ -334,15 +334,35 @@ const std::vector<std::int32_t>& Detector3::find_penetrations(const Mesh3& mesh,
         continue;
       }
       if (dense_) {  // a row's cells are consecutive buckets: one run of items per row
+        // The box test without a branch per candidate: the items inside the box are listed
+        // (an index written every time, the count advanced by the test's outcome), then the
+        // few listed are tested as before, in the same order.
+        constexpr std::uint32_t kListed = 64;
+        std::uint32_t listed[kListed];
+        std::uint32_t m = 0;
+        auto flush = [&] {
+          for (std::uint32_t q = 0; q < m; ++q) {
+            const Item& item = bucket_items_[listed[q]];
+            const std::int32_t u = static_cast<std::int32_t>(item.v);
+            if ((u == t[0]) | (u == t[1]) | (u == t[2]) | (u == t[3])) continue;
+            test_inside(item.v, {item.x, item.y, item.z});
+          }
+          m = 0;
+        };
         for (std::int32_t k = k0; k <= k1; ++k)
           for (std::int32_t j = j0; j <= j1; ++j) {
             const std::int64_t row = bucket_of(i0, j, k);
             const std::uint32_t end = bucket_offset_[row + (i1 - i0) + 1];
             for (std::uint32_t s = bucket_offset_[row]; s < end; ++s) {
               const Item& item = bucket_items_[s];
-              test(item.v, {item.x, item.y, item.z});
+              const bool inside = (item.x >= lo[0]) & (item.x <= hi[0]) & (item.y >= lo[1]) & (item.y <= hi[1]) &
+                                  (item.z >= lo[2]) & (item.z <= hi[2]);
+              listed[m] = s;
+              m += inside;
+              if (m == kListed) flush();
             }
           }
+        flush();
         continue;
       }
       for (std::int32_t k = k0; k <= k1; ++k)

@@ -320,7 +320,7 @@ const std::vector<std::int32_t>& Detector3::find_penetrations(const Mesh3& mesh,
         std::array<double, 4> w;
         if (in_tetrahedron(q, p, w)) hits.push_back({v, static_cast<std::uint32_t>(ti)});
       };
-      // Every candidate: one branch for the box (most fail it, unpredictably), then the corners.
+      // A stretched tetrahedron's candidates (every tested cell, rare): the box, then the corners.
       auto test = [&](std::uint32_t v, const Vec& q) __attribute__((always_inline)) {
         if ((q[0] < lo[0]) | (q[0] > hi[0]) | (q[1] < lo[1]) | (q[1] > hi[1]) | (q[2] < lo[2]) | (q[2] > hi[2])) return;
         const std::int32_t u = static_cast<std::int32_t>(v);
@@ -333,47 +333,50 @@ const std::vector<std::int32_t>& Detector3::find_penetrations(const Mesh3& mesh,
             test(v, at(mesh, static_cast<std::int32_t>(v)));
         continue;
       }
+      // The box test without a branch per candidate: the items inside the box are listed (an
+      // index written every time, the count advanced by the test's outcome), then the few listed
+      // are tested against the corners and the tetrahedron, in the order of the items.
+      constexpr std::uint32_t kListed = 64;
+      std::uint32_t listed[kListed];
+      std::uint32_t m = 0;
+      auto flush = [&] {
+        for (std::uint32_t q = 0; q < m; ++q) {
+          const Item& item = bucket_items_[listed[q]];
+          const std::int32_t u = static_cast<std::int32_t>(item.v);
+          if ((u == t[0]) | (u == t[1]) | (u == t[2]) | (u == t[3])) continue;
+          test_inside(item.v, {item.x, item.y, item.z});
+        }
+        m = 0;
+      };
+      auto in_box = [&](const Item& item) {
+        return (item.x >= lo[0]) & (item.x <= hi[0]) & (item.y >= lo[1]) & (item.y <= hi[1]) & (item.z >= lo[2]) &
+               (item.z <= hi[2]);
+      };
       if (dense_) {  // a row's cells are consecutive buckets: one run of items per row
-        // The box test without a branch per candidate: the items inside the box are listed
-        // (an index written every time, the count advanced by the test's outcome), then the
-        // few listed are tested as before, in the same order.
-        constexpr std::uint32_t kListed = 64;
-        std::uint32_t listed[kListed];
-        std::uint32_t m = 0;
-        auto flush = [&] {
-          for (std::uint32_t q = 0; q < m; ++q) {
-            const Item& item = bucket_items_[listed[q]];
-            const std::int32_t u = static_cast<std::int32_t>(item.v);
-            if ((u == t[0]) | (u == t[1]) | (u == t[2]) | (u == t[3])) continue;
-            test_inside(item.v, {item.x, item.y, item.z});
-          }
-          m = 0;
-        };
         for (std::int32_t k = k0; k <= k1; ++k)
           for (std::int32_t j = j0; j <= j1; ++j) {
             const std::int64_t row = bucket_of(i0, j, k);
             const std::uint32_t end = bucket_offset_[row + (i1 - i0) + 1];
             for (std::uint32_t s = bucket_offset_[row]; s < end; ++s) {
-              const Item& item = bucket_items_[s];
-              const bool inside = (item.x >= lo[0]) & (item.x <= hi[0]) & (item.y >= lo[1]) & (item.y <= hi[1]) &
-                                  (item.z >= lo[2]) & (item.z <= hi[2]);
               listed[m] = s;
-              m += inside;
+              m += in_box(bucket_items_[s]);
               if (m == kListed) flush();
             }
           }
-        flush();
-        continue;
-      }
-      for (std::int32_t k = k0; k <= k1; ++k)
-        for (std::int32_t j = j0; j <= j1; ++j)
-          for (std::int32_t i = i0; i <= i1; ++i) {
-            const std::size_t b = hash_cell3(i, j, k, table_size_);
-            for (std::uint32_t s = bucket_offset_[b]; s < bucket_offset_[b + 1]; ++s) {
-              const Item& item = bucket_items_[s];
-              if (item.i == i && item.j == j && item.k == k) test(item.v, {item.x, item.y, item.z});
+      } else {  // the hash table: a bucket also holds other grid cells' items
+        for (std::int32_t k = k0; k <= k1; ++k)
+          for (std::int32_t j = j0; j <= j1; ++j)
+            for (std::int32_t i = i0; i <= i1; ++i) {
+              const std::size_t b = hash_cell3(i, j, k, table_size_);
+              for (std::uint32_t s = bucket_offset_[b]; s < bucket_offset_[b + 1]; ++s) {
+                const Item& item = bucket_items_[s];
+                listed[m] = s;
+                m += (item.i == i) & (item.j == j) & (item.k == k) & in_box(item);
+                if (m == kListed) flush();
+              }
             }
-          }
+      }
+      flush();
     }
     chunk_tests_[chunk] = tests;
   });

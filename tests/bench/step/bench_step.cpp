@@ -71,63 +71,30 @@ std::string fmt_ratio(double q) {
   return b;
 }
 
-// One organism of one size, kept between rounds.
-struct Sized {
-  int64_t cells = 0;
-  double bytes_per_cell = 0;
-  std::unique_ptr<Simulation> sim;
-  bool stopped = false;  // its run failed; not measured again
+// What one measurement of one organism gives: the common figures, and the diffusion solver's
+// traffic, the share of steps whose physics was carried and the round's triad bandwidth.
+struct Measurement : bench::Common {
+  double ns_per_cell = 0;
+  double diff_s = 0, diff_update_s = 0, diff_bytes = 0;
+  double carried = 0, bandwidth = 0;  // the triad GB/s of the measurement's round
 };
 
-// What one measurement of one organism gives.
-struct Measurement {
-  int64_t steps = 0, cell_steps = 0;
-  double rate = 0, ns_per_cell = 0, cpu_ns = 0;
-  double stage[StageTimes::kStages] = {};
-  double diff_s = 0, diff_update_s = 0, diff_bytes = 0, it_per_solve = 0;
-  double substeps = 0, carried = 0, bandwidth = 0;  // the triad GB/s of the measurement's round
-  size_t final_cells = 0;
-};
-
-// Steps the organism for at least `budget` seconds (and two steps).
-Measurement measure(Sized& s, double budget, const char* name, int& failures) {
+// One measurement of organism s: its steps for `budget` seconds and what they cost.
+Measurement measure(bench::Sized& s, double budget, const char* name, int& failures) {
   Measurement m;
-  Simulation& sim = *s.sim;
-  const Simulation& view = sim;  // const reads: no connectivity rebuild
-  StageTimes before = sim.times();
-  Simulation::DiffusionStats diff0 = sim.diffusion_stats();
-  const int64_t substeps0 = sim.physics_substeps(), carried0 = sim.physics_carried();
-  auto t0 = Clock::now();
-  const double cpu0 = cpu_seconds();
-  while (seconds_since(t0) < budget || m.steps < 2) {
-    m.cell_steps += static_cast<int64_t>(view.organism().complex.cell_count());
-    if (!sim.step()) {  // reported, and the measurement covers the steps done
-      std::printf("  (%s: the run stopped at step %lld: %s)\n", name, static_cast<long long>(sim.steps_done()),
-                  sim.error().message.c_str());
-      failures += 1;
-      s.stopped = true;
-      break;
-    }
-    ++m.steps;
-  }
+  const Simulation& sim = *s.sim;  // const reads: no connectivity rebuild
+  const bench::Snapshot before = bench::snapshot(sim);
+  const int64_t carried0 = sim.physics_carried();
+  bench::fill(m, sim, before, bench::step_for(s, budget, name, failures));
   if (m.steps == 0) return m;
-  const double total = seconds_since(t0);
-  // CPU time of the process per cell-step: robust against other load on the machine with
-  // one thread (with more it also counts the workers' short spin between sections).
-  m.cpu_ns = 1e9 * (cpu_seconds() - cpu0) / static_cast<double>(m.cell_steps);
-  for (int k = 0; k < StageTimes::kStages; ++k)
-    m.stage[k] = sim.times().seconds[static_cast<size_t>(k)] - before.seconds[static_cast<size_t>(k)];
-  m.rate = static_cast<double>(m.cell_steps) / total;
+  // (cpu_ns: robust against other load on the machine with one thread; with more it also counts
+  // the workers' short spin between sections)
   m.ns_per_cell = 1e9 / m.rate;
   const Simulation::DiffusionStats& diff1 = sim.diffusion_stats();
-  m.diff_s = diff1.seconds - diff0.seconds;
-  m.diff_update_s = diff1.update_seconds - diff0.update_seconds;
-  m.diff_bytes = diff1.bytes - diff0.bytes;
-  const int64_t solves = diff1.solves - diff0.solves;
-  m.it_per_solve = solves ? static_cast<double>(diff1.iterations - diff0.iterations) / static_cast<double>(solves) : 0;
-  m.substeps = static_cast<double>(sim.physics_substeps() - substeps0) / static_cast<double>(m.steps);
+  m.diff_s = diff1.seconds - before.diffusion.seconds;
+  m.diff_update_s = diff1.update_seconds - before.diffusion.update_seconds;
+  m.diff_bytes = diff1.bytes - before.diffusion.bytes;
   m.carried = static_cast<double>(sim.physics_carried() - carried0) / static_cast<double>(m.steps);
-  m.final_cells = view.organism().complex.cell_count();
   return m;
 }
 
@@ -184,7 +151,8 @@ int main(int argc, char** argv) {
     if (!only.empty() && std::string(c.name).find(only) == std::string::npos) continue;
     Prepared p = bench::prepare(c.path, "bench");
     auto ck = jit->compile(p.kernel, &err);
-    std::vector<Sized> sizes;
+    std::vector<bench::Sized> sizes;
+    std::vector<double> bytes_per_cell;  // per size: heap bytes per cell after the first step
     for (int64_t n = min_cells; n <= max_cells; n *= 10) {
       model::Model m = p.model;
       m.shape.kind = model::ShapeKind::Disk;
@@ -202,11 +170,11 @@ int main(int argc, char** argv) {
       SdsKernelFn fn = ck->fn;
       spec.kernel = [fn](const SdsCells* a, const SdsGlobals* g, const SdsOutputs* o, int64_t b, int64_t e) { fn(a, g, o, b, e); };
       spec.max_cells = 100 * n;
-      Sized s;
+      bench::Sized s;
       s.sim = std::make_unique<Simulation>(spec, std::move(*org), threads);
       s.cells = static_cast<int64_t>(static_cast<const Simulation&>(*s.sim).organism().complex.cell_count());
       if (!s.sim->step()) { std::fprintf(stderr, "step failed: %s\n", s.sim->error().message.c_str()); return 1; }
-      s.bytes_per_cell = (allocated_bytes() - heap0) / static_cast<double>(s.cells);
+      bytes_per_cell.push_back((allocated_bytes() - heap0) / static_cast<double>(s.cells));
       sizes.push_back(std::move(s));
     }
     // per size, its measurement in every round
@@ -230,17 +198,13 @@ int main(int argc, char** argv) {
     }
     for (size_t i = 0; i < sizes.size(); ++i) {
       if (got[i].empty()) continue;
-      std::vector<Measurement> by_rate = got[i];
-      std::sort(by_rate.begin(), by_rate.end(), [](const Measurement& a, const Measurement& b) { return a.rate < b.rate; });
-      const Measurement& m = by_rate[(by_rate.size() - 1) / 2];  // the median round (the lower of two)
-      double sum = 0;
-      for (double t : m.stage) sum += t;
+      std::string range;
+      const Measurement m = bench::median_round(got[i], range);
+      const double sum = m.stage_total();
       const double diff_gbps = m.diff_s > 0 ? m.diff_bytes / m.diff_s / 1e9 : 0;
-      char range[40];
-      std::snprintf(range, sizeof range, "%.3g-%.3g", by_rate.front().rate, by_rate.back().rate);
       std::printf("%-28s %9lld %7lld %12.4g %19s %9.1f %9.1f %9.0f %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %8.2f %6.0f%% %6.1f %7.1f %7.1f %5.0f%%\n",
-                  c.name, static_cast<long long>(sizes[i].cells), static_cast<long long>(m.steps), m.rate, range,
-                  m.ns_per_cell, m.cpu_ns, sizes[i].bytes_per_cell, 100 * m.stage[0] / sum, 100 * m.stage[1] / sum,
+                  c.name, static_cast<long long>(sizes[i].cells), static_cast<long long>(m.steps), m.rate, range.c_str(),
+                  m.ns_per_cell, m.cpu_ns, bytes_per_cell[i], 100 * m.stage[0] / sum, 100 * m.stage[1] / sum,
                   100 * m.stage[2] / sum, 100 * m.stage[3] / sum, 100 * m.stage[4] / sum, 100 * m.stage[5] / sum,
                   diff_gbps, 100 * diff_gbps / m.bandwidth, m.bandwidth, m.it_per_solve, m.substeps, 100 * m.carried);
       std::fflush(stdout);
@@ -255,7 +219,7 @@ int main(int argc, char** argv) {
                     "\"update_seconds\":%.4g,\"bytes\":%.6g,\"gbps\":%.4g,\"fraction_of_bandwidth\":%.4g,"
                     "\"iterations_per_solve\":%.3g},\"bandwidth_gbps\":%.4g,\"physics_substeps_per_step\":%.3g,\"physics_carried\":%.3g}",
                     first ? "" : ",", c.name, static_cast<long long>(sizes[i].cells), m.final_cells,
-                    static_cast<long long>(m.steps), m.rate, rates.c_str(), m.ns_per_cell, m.cpu_ns, sizes[i].bytes_per_cell,
+                    static_cast<long long>(m.steps), m.rate, rates.c_str(), m.ns_per_cell, m.cpu_ns, bytes_per_cell[i],
                     m.stage[0], m.stage[1], m.stage[2], m.stage[3], m.stage[4], m.stage[5], m.diff_s, m.diff_update_s,
                     m.diff_bytes, diff_gbps, diff_gbps / m.bandwidth, m.it_per_solve, m.bandwidth, m.substeps, m.carried);
       json += buf;

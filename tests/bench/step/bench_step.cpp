@@ -19,7 +19,7 @@
 #include <utility>
 #include <vector>
 
-#include "../step_common.h"
+#include "../step_rounds.h"
 #include "driver/driver.h"
 #include "embryo.h"
 #include "jit/jit.h"

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "../step_common.h"
+#include "../step_rounds.h"
 #include "driver/driver.h"
 #include "embryo.h"
 #include "jit/jit.h"

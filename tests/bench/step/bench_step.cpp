@@ -37,7 +37,6 @@ using bench::cpu_seconds;
 
 namespace {
 
-
 // Bytes the allocator has handed out and not had back (heap and mmap'd blocks): unlike the
 // resident set it falls when an organism is freed, so sizes built after others are counted too.
 double allocated_bytes() {
@@ -74,7 +73,6 @@ std::string fmt_ratio(double q) {
 // What one measurement of one organism gives: the common figures, and the diffusion solver's
 // traffic, the share of steps whose physics was carried and the round's triad bandwidth.
 struct Measurement : bench::Common {
-  double ns_per_cell = 0;
   double diff_s = 0, diff_update_s = 0, diff_bytes = 0;
   double carried = 0, bandwidth = 0;  // the triad GB/s of the measurement's round
 };
@@ -89,7 +87,6 @@ Measurement measure(bench::Sized& s, double budget, const char* name, int& failu
   if (m.steps == 0) return m;
   // (cpu_ns: robust against other load on the machine with one thread; with more it also counts
   // the workers' short spin between sections)
-  m.ns_per_cell = 1e9 / m.rate;
   const Simulation::DiffusionStats& diff1 = sim.diffusion_stats();
   m.diff_s = diff1.seconds - before.diffusion.seconds;
   m.diff_update_s = diff1.update_seconds - before.diffusion.update_seconds;
@@ -188,7 +185,7 @@ int main(int argc, char** argv) {
         Measurement m = measure(sizes[i], budget, c.name, failures);
         if (m.steps == 0) continue;
         m.bandwidth = round_bw;
-        costs.push_back({sizes[i].cells, m.ns_per_cell});
+        costs.push_back({sizes[i].cells, 1e9 / m.rate});
         got[i].push_back(m);
       }
       if (c.path.find("segmentation") != std::string::npos) {
@@ -204,7 +201,7 @@ int main(int argc, char** argv) {
       const double diff_gbps = m.diff_s > 0 ? m.diff_bytes / m.diff_s / 1e9 : 0;
       std::printf("%-28s %9lld %7lld %12.4g %19s %9.1f %9.1f %9.0f %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.1f%% %8.2f %6.0f%% %6.1f %7.1f %7.1f %5.0f%%\n",
                   c.name, static_cast<long long>(sizes[i].cells), static_cast<long long>(m.steps), m.rate, range.c_str(),
-                  m.ns_per_cell, m.cpu_ns, bytes_per_cell[i], 100 * m.stage[0] / sum, 100 * m.stage[1] / sum,
+                  1e9 / m.rate, m.cpu_ns, bytes_per_cell[i], 100 * m.stage[0] / sum, 100 * m.stage[1] / sum,
                   100 * m.stage[2] / sum, 100 * m.stage[3] / sum, 100 * m.stage[4] / sum, 100 * m.stage[5] / sum,
                   diff_gbps, 100 * diff_gbps / m.bandwidth, m.bandwidth, m.it_per_solve, m.substeps, 100 * m.carried);
       std::fflush(stdout);
@@ -219,7 +216,7 @@ int main(int argc, char** argv) {
                     "\"update_seconds\":%.4g,\"bytes\":%.6g,\"gbps\":%.4g,\"fraction_of_bandwidth\":%.4g,"
                     "\"iterations_per_solve\":%.3g},\"bandwidth_gbps\":%.4g,\"physics_substeps_per_step\":%.3g,\"physics_carried\":%.3g}",
                     first ? "" : ",", c.name, static_cast<long long>(sizes[i].cells), m.final_cells,
-                    static_cast<long long>(m.steps), m.rate, rates.c_str(), m.ns_per_cell, m.cpu_ns, bytes_per_cell[i],
+                    static_cast<long long>(m.steps), m.rate, rates.c_str(), 1e9 / m.rate, m.cpu_ns, bytes_per_cell[i],
                     m.stage[0], m.stage[1], m.stage[2], m.stage[3], m.stage[4], m.stage[5], m.diff_s, m.diff_update_s,
                     m.diff_bytes, diff_gbps, diff_gbps / m.bandwidth, m.it_per_solve, m.bandwidth, m.substeps, m.carried);
       json += buf;

@@ -24,6 +24,9 @@ add_compile_options(-Wall -Wextra)
 # differs where Eigen calls FMA instructions itself; on this machine every example's state hash
 # came out the same, but that is not guaranteed.
 add_compile_options(-ffp-contract=off)
+# Math functions never set errno (nothing reads it): a square root is one instruction, and loops of
+# them vectorize. The same results.
+add_compile_options(-fno-math-errno)
 if(SDS_NATIVE)
   include(CheckCXXCompilerFlag)
   check_cxx_compiler_flag(-march=native SDS_HAS_MARCH_NATIVE)

@@ -107,25 +107,12 @@ void rest_measures(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectiv
 //   largest perimeter of a face / 6.
 constexpr double kEdgeCurvature = 4;  // λ_max(H_e) / kd
 
-template <int Dim>
-double simplex_curvature(const Measure<Dim>& m, const std::array<Vec<Dim>, Dim + 1>& p, double excess) {
+// A triangle's λ_max bound over kv, 2 (|g|² + |area − area*| √3/2); a tetrahedron's is in tet_rows().
+double triangle_curvature(const Measure<2>& m, double excess) {
   double g2 = 0;
-  for (int v = 0; v <= Dim; ++v)
-    for (int k = 0; k < Dim; ++k) g2 += m.gradient[v][k] * m.gradient[v][k];
-  double hessian_norm;
-  if constexpr (Dim == 2) {
-    hessian_norm = std::sqrt(3.0) / 2;
-  } else {
-    double l[4][4];  // |p_i − p_j| = |p_j − p_i| exactly: each pair once
-    for (int i = 0; i < 4; ++i)
-      for (int j = i + 1; j < 4; ++j) l[i][j] = l[j][i] = norm<3>(sub<3>(p[i], p[j]));
-    hessian_norm = 0;
-    for (int a = 0; a < 4; ++a) {  // face opposite a: the other three corners
-      const int b = (a + 1) % 4, c = (a + 2) % 4, d = (a + 3) % 4;
-      hessian_norm = std::max(hessian_norm, (l[b][c] + l[c][d] + l[b][d]) / 6);
-    }
-  }
-  return 2 * (g2 + std::abs(excess) * hessian_norm);  // times kv
+  for (int v = 0; v <= 2; ++v)
+    for (int k = 0; k < 2; ++k) g2 += m.gradient[v][k] * m.gradient[v][k];
+  return 2 * (g2 + std::abs(excess) * (std::sqrt(3.0) / 2));  // times kv
 }
 
 // Adds −∇E to force, element by element (the serial reference of the step's passes).
@@ -289,26 +276,61 @@ double measure_value(const double* p0, const double* p1, const double* p2, const
 // the element's force factor) and (p3−p1)×(p2−p1) for v = 0 (equal to minus their sum).
 constexpr int kFace[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
 
-// A simplex's part of the block bound at each corner v (3D): λ_max(2kv g_v g_vᵀ) / m_v = 2kv |g_v|² /
-// m_v for its diagonal block (λ_max of a sum is at most the sum of the λ_max), and Σ_{w≠v}
-// 2kv (|g_v| |g_w| + |vol − vol*| |e_kq| / 6) / sqrt(m_v m_w) for its couplings (k, q the other two
-// corners).
-void corner_blocks(const Measure<3>& m, const std::array<Vec<3>, 4>& p, double excess, double two_kv,
-                   const double* inv_sqrt_mass, double* out) {
-  double g[4], l[4][4];
-  for (int v = 0; v < 4; ++v) g[v] = norm<3>(m.gradient[v]);
-  for (int v = 0; v < 4; ++v)
-    for (int w = v + 1; w < 4; ++w) l[v][w] = l[w][v] = norm<3>(sub<3>(p[v], p[w]));
-  for (int v = 0; v < 4; ++v) {
-    double off = 0;
-    for (int w = 0; w < 4; ++w) {
-      if (w == v) continue;
-      const int k = (v + 1) % 4 == w ? (v + 2) % 4 : (v + 1) % 4;
-      const int q = 6 - v - w - k;
-      off += (g[v] * g[w] + std::abs(excess) * l[k][q] / 6) * inv_sqrt_mass[w];
-    }
-    out[v] = two_kv * (g[v] * g[v] * inv_sqrt_mass[v] * inv_sqrt_mass[v] + off * inv_sqrt_mass[v]);
+// A tetrahedron's parts of the stiffness bounds (3D), from its corners p and its excess vol − vol*:
+// returns its Hessian bound 2kv (|g|² + |vol − vol*| ‖∇²vol‖₂) (the largest face perimeter / 6
+// bounds ‖∇²vol‖₂, see kEdgeCurvature), and writes per corner v its part of the block bound,
+// λ_max(2kv g_v g_vᵀ) / m_v = 2kv |g_v|² / m_v for its diagonal block (λ_max of a sum is at most
+// the sum of the λ_max) plus Σ_{w≠v} 2kv (|g_v| |g_w| + |vol − vol*| |e_kq| / 6) / sqrt(m_v m_w)
+// for its couplings (k, q the other two corners). Each edge length and gradient norm is taken once,
+// and no division (these run for every tetrahedron at the start of every step; the bound's
+// relative margin covers the roundings of 1/6 and 1/36).
+double tet_rows(const double* const p[4], double excess, double kv, const double* ism, double* out) {
+  constexpr double kSixth = 1.0 / 6, kThirtySixth = 1.0 / 36;
+  double e[4][3];  // e[v] = p_v − p_0 (v = 1, 2, 3)
+  for (int k = 0; k < 3; ++k) {
+    e[1][k] = p[1][k] - p[0][k];
+    e[2][k] = p[2][k] - p[0][k];
+    e[3][k] = p[3][k] - p[0][k];
   }
+  // 6 ∂vol/∂p_v: (p2−p0)×(p3−p0), (p3−p0)×(p1−p0), (p1−p0)×(p2−p0), and minus their sum for p0.
+  double g[4][3];
+  const auto cross3 = [](const double* a, const double* b, double* c) {
+    c[0] = a[1] * b[2] - a[2] * b[1];
+    c[1] = a[2] * b[0] - a[0] * b[2];
+    c[2] = a[0] * b[1] - a[1] * b[0];
+  };
+  cross3(e[2], e[3], g[1]);
+  cross3(e[3], e[1], g[2]);
+  cross3(e[1], e[2], g[3]);
+  for (int k = 0; k < 3; ++k) g[0][k] = -(g[1][k] + g[2][k] + g[3][k]);
+  // The squares of the four gradients and the six edges, then their square roots in one loop.
+  double sq[10];
+  for (int v = 0; v < 4; ++v) sq[v] = g[v][0] * g[v][0] + g[v][1] * g[v][1] + g[v][2] * g[v][2];
+  const auto square = [](const double* a, const double* b) {
+    const double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+    return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+  };
+  sq[4] = e[1][0] * e[1][0] + e[1][1] * e[1][1] + e[1][2] * e[1][2];  // 01
+  sq[5] = e[2][0] * e[2][0] + e[2][1] * e[2][1] + e[2][2] * e[2][2];  // 02
+  sq[6] = e[3][0] * e[3][0] + e[3][1] * e[3][1] + e[3][2] * e[3][2];  // 03
+  sq[7] = square(p[1], p[2]);
+  sq[8] = square(p[1], p[3]);
+  sq[9] = square(p[2], p[3]);
+  double root[10];
+  for (int i = 0; i < 10; ++i) root[i] = std::sqrt(sq[i]);
+  const double gg = sq[0] + sq[1] + sq[2] + sq[3];
+  const double gn[4] = {root[0] * kSixth, root[1] * kSixth, root[2] * kSixth, root[3] * kSixth};  // |∂vol/∂p_v|
+  const double l01 = root[4], l02 = root[5], l03 = root[6], l12 = root[7], l13 = root[8], l23 = root[9];
+  const double perimeter = std::max(std::max(l12 + l23 + l13, l02 + l23 + l03), std::max(l01 + l13 + l03, l01 + l12 + l02));
+  const double ex = std::abs(excess), two_kv = 2 * kv;
+  // The couplings c_vw = |g_v| |g_w| + |vol − vol*| |e_kq| / 6, e_kq the edge opposite vw.
+  const double x6 = ex * kSixth;
+  const double c01 = gn[0] * gn[1] + x6 * l23, c02 = gn[0] * gn[2] + x6 * l13, c03 = gn[0] * gn[3] + x6 * l12;
+  const double c12 = gn[1] * gn[2] + x6 * l03, c13 = gn[1] * gn[3] + x6 * l02, c23 = gn[2] * gn[3] + x6 * l01;
+  const double off[4] = {c01 * ism[1] + c02 * ism[2] + c03 * ism[3], c01 * ism[0] + c12 * ism[2] + c13 * ism[3],
+                         c02 * ism[0] + c12 * ism[1] + c23 * ism[3], c03 * ism[0] + c13 * ism[1] + c23 * ism[2]};
+  for (int v = 0; v < 4; ++v) out[v] = two_kv * ism[v] * (gn[v] * gn[v] * ism[v] + off[v]);
+  return two_kv * (gg * kThirtySixth + ex * perimeter * kSixth);
 }
 
 }  // namespace
@@ -347,15 +369,16 @@ void Physics<Dim>::element_pass(const Connectivity<Dim>& connectivity, const Par
       // 3D: over 6 here, the cell pass takes 6 ∂vol/∂p (one division per element, not per corner).
       simplex_scale_[s] = Dim == 3 ? -two_kv * (value - rest_[s]) / 6 : -two_kv * (value - rest_[s]);
       if (rows) {
-        std::array<Vec<Dim>, C> corner;
-        for (int v = 0; v < C; ++v)
-          for (int k = 0; k < Dim; ++k) corner[v][k] = p[v][k];
-        const Measure<Dim> m = measure(corner);
-        simplex_row_[s] = params.kv * simplex_curvature<Dim>(m, corner, m.value - rest_[s]);
-        if constexpr (Dim == 3) {
+        if constexpr (Dim == 2) {
+          std::array<Vec<Dim>, C> corner;
+          for (int v = 0; v < C; ++v)
+            for (int k = 0; k < Dim; ++k) corner[v][k] = p[v][k];
+          const Measure<Dim> m = measure(corner);
+          simplex_row_[s] = params.kv * triangle_curvature(m, m.value - rest_[s]);
+        } else {
           const double ism[4] = {inv_sqrt_mass_[simplex[0]], inv_sqrt_mass_[simplex[1]], inv_sqrt_mass_[simplex[2]],
                                  inv_sqrt_mass_[simplex[3]]};
-          corner_blocks(m, corner, m.value - rest_[s], two_kv, ism, corner_block_.data() + s * C);
+          simplex_row_[s] = tet_rows(p, value - rest_[s], params.kv, ism, corner_block_.data() + s * C);
         }
       }
     }
@@ -374,40 +397,19 @@ void Physics<Dim>::element_pass(const Connectivity<Dim>& connectivity, const Par
 // nor adds the springs' directions as if they were parallel, and a light cell among heavier
 // neighbours is charged sqrt(m_i m_j), not m_i, for its couplings. Coincident cells: +∞ (the
 // per-element bound then holds).
-template <int Dim>
-double Physics<Dim>::block_bound(const Bodies<Dim>& bodies, const Incidence& incidence, const Params& params,
-                                 std::size_t i) const {
-  if constexpr (Dim != 3) {
-    return std::numeric_limits<double>::infinity();
-  } else {
-    const double* x = x_.data();
-    const double* xi = x + i * 3;
-    double diag[3][3] = {};
-    double off = 0;  // Σ_j ‖K_ij‖ / sqrt(m_j) over the springs
-    const double two_kd = 2 * params.kd;
-    for (std::int32_t j = incidence.edge_start[i]; j < incidence.edge_start[i + 1]; ++j) {
-      const std::int32_t o = edge_other_[static_cast<std::size_t>(j)];
-      const double* xo = x + static_cast<std::size_t>(o) * 3;
-      const double d[3] = {xo[0] - xi[0], xo[1] - xi[1], xo[2] - xi[2]};
-      const double length2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-      if (!(length2 > 0)) return std::numeric_limits<double>::infinity();
-      const double length = std::sqrt(length2);
-      const double c = 1 - (bodies.radius[i] + bodies.radius[static_cast<std::size_t>(o)]) / length;
-      const double along = two_kd * (1 - c) / length2;
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) diag[a][b] += along * d[a] * d[b] + (a == b ? two_kd * c : 0.0);
-      off += two_kd * std::max(1.0, std::abs(c)) * inv_sqrt_mass_[static_cast<std::size_t>(o)];
-    }
-    double row = 0;  // λ̄ of the springs' part of H_ii
-    for (int a = 0; a < 3; ++a)
-      row = std::max(row, diag[a][a] + std::abs(diag[a][(a + 1) % 3]) + std::abs(diag[a][(a + 2) % 3]));
-    double simplices = 0;  // the simplices' part, per corner from element_pass()
-    for (std::int32_t j = incidence.simplex_start[i]; j < incidence.simplex_start[i + 1]; ++j)
-      simplices += corner_block_[static_cast<std::size_t>(incidence.simplices[static_cast<std::size_t>(j)])];
-    // A relative margin for the rounding of these sums (the bound must not fall below λ_max).
-    return (1 + 1e-9) * (row / bodies.mass[i] + off * inv_sqrt_mass_[i] + simplices);
-  }
+// From the cell pass's sums over i's springs (dd: Σ 2kd (1 − c)/|e|² d dᵀ as xx yy zz xy xz yz,
+// c_term = 2kd Σ c, couplings = Σ 2kd max(1, |c|) / sqrt(m_j)) and its corners' simplex parts.
+namespace {
+double block_row(const double* dd, double c_term, double couplings, double simplices, double mass, double inv_sqrt_mass,
+                 bool coincident) {
+  if (coincident) return std::numeric_limits<double>::infinity();
+  const double a = std::abs(dd[3]), b = std::abs(dd[4]), c = std::abs(dd[5]);
+  // λ̄ of the springs' part of H_ii: its largest Gershgorin row (>= 0: no springs, no row).
+  const double row = std::max(std::max(0.0, dd[0] + c_term + a + b), std::max(dd[1] + c_term + a + c, dd[2] + c_term + b + c));
+  // A relative margin for the rounding of these sums (the bound must not fall below λ_max).
+  return (1 + 1e-9) * (row / mass + couplings * inv_sqrt_mass + simplices);
 }
+}  // namespace
 
 // Per cell, in the serial pass's order (its active force, its edges, its simplices): gathers
 // F_i into force_ (with update.rows also the bound's row sum R_i into row_), then updates the
@@ -425,7 +427,7 @@ void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>&
     if constexpr (Dim == 3) block_.resize(n);
   }
   const bool active = !bodies.active_force[0].empty();
-  const double edge_row = kEdgeCurvature * params.kd, two_kd = 2 * params.kd;
+  const double edge_row = kEdgeCurvature * params.kd, two_kd = 2 * params.kd, inv_two_kd = 1 / two_kd;
   for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
     const ChunkRange r = chunk_range(chunk, n);
     const std::int32_t* edge_start = incidence.edge_start.data();
@@ -434,12 +436,16 @@ void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>&
     const std::int32_t* corner_items = incidence.simplices.data();
     const double* radius = bodies.radius.data();
     const double* simplex_scale = simplex_scale_.data();
+    const double* inv_sqrt_mass = inv_sqrt_mass_.data();
     const double* x = x_.data();
     double* x_next = x_next_.data();
     for (std::size_t i = r.begin; i < r.end; ++i) {
       const double* xi = x + i * Dim;
       double f[Dim];
       for (int k = 0; k < Dim; ++k) f[k] = active ? bodies.active_force[k][i] : 0.0;
+      // 3D with update.rows: the springs' part of the block bound's row (block_row()).
+      double dd[6] = {}, spring_c = 0, couplings = 0;
+      bool coincident = false;
       for (std::int32_t j = edge_start[i]; j < edge_start[i + 1]; ++j) {
         const std::size_t o = static_cast<std::size_t>(other[j]);
         const double* xo = x + o * Dim;
@@ -456,6 +462,19 @@ void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>&
         // Coincident cells have no direction to push along: no force.
         const double scale = length > 0 ? two_kd * (length - (radius[i] + radius[o])) / length : 0.0;
         for (int k = 0; k < Dim; ++k) f[k] += scale * d[k];
+        if constexpr (Dim == 3) {
+          if (update.rows) {
+            // The spring's blocks (see block_row()): c = 1 − L0/|e| = scale / 2kd, and the
+            // coefficient of d dᵀ in K is 2kd (1 − c) / |e|² = (2kd − scale) / |e|².
+            const double c = scale * inv_two_kd;
+            const double along = (two_kd - scale) / length2;
+            coincident |= !(length2 > 0);
+            spring_c += c;
+            dd[0] += along * d[0] * d[0], dd[1] += along * d[1] * d[1], dd[2] += along * d[2] * d[2];
+            dd[3] += along * d[0] * d[1], dd[4] += along * d[0] * d[2], dd[5] += along * d[1] * d[2];
+            couplings += std::max(1.0, std::abs(c)) * inv_sqrt_mass[o];
+          }
+        }
       }
       for (std::int32_t j = simplex_start[i]; j < simplex_start[i + 1]; ++j) {
         double g[Dim];
@@ -488,7 +507,13 @@ void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>&
         for (std::int32_t j = simplex_start[i]; j < simplex_start[i + 1]; ++j)
           rows += simplex_row_[static_cast<std::size_t>(corner_items[j]) / C];
         row_[i] = rows;
-        if constexpr (Dim == 3) block_[i] = block_bound(bodies, incidence, params, i);
+        if constexpr (Dim == 3) {
+          double simplices = 0;  // the simplices' part, per corner from element_pass()
+          for (std::int32_t j = simplex_start[i]; j < simplex_start[i + 1]; ++j)
+            simplices += corner_block_[static_cast<std::size_t>(corner_items[j])];
+          block_[i] = block_row(dd, two_kd * spring_c, two_kd * couplings, simplices, bodies.mass[i], inv_sqrt_mass[i],
+                                coincident);
+        }
       }
       // One reciprocal per cell (open_pass() divides: the kicks may differ in the last bit).
       const double inv_m = 1 / bodies.mass[i];

@@ -132,7 +132,6 @@ class Physics {
   bool same_as_last(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params);
   void remember(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params);
   void prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, bool same_lists);
-  double block_bound(const Bodies<Dim>& bodies, const Incidence& incidence, const Params& params, std::size_t i) const;
   double bound(const Bodies<Dim>& bodies) const;
 
   std::array<std::vector<double>, Dim> force_;

@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 
 using namespace sds;
@@ -341,6 +342,100 @@ TEST_CASE("The stiffness bound is above the exact stiffest mode and within a sma
     }
   }
   std::printf("[physics] stiffness bound / exact λ_max: worst %.3g (2D), %.3g (3D)\n", worst_2d, worst_3d);
+}
+
+TEST_CASE("The 3D stiffness bound's per-cell rows are those of the formulas, element by element", "[sim][physics]") {
+  // The step computes the bound's parts in passes arranged for speed (one square root per length,
+  // no division); here each part is written out as physics.h states it, per cell from Eigen
+  // matrices, on perturbed, stretched and compressed blocks with light cells. The rows R_i and
+  // B_i must agree to rounding: a wrong pairing of a coupling with its opposite edge, a missing
+  // corner or a lost factor would move them far more.
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    std::mt19937 rng(40 + seed);
+    std::uniform_real_distribution<double> u(0, 1);
+    test::Mesh3 m = test::cube_grid(3, 3, 3, 2.0, 0.3, seed);
+    const std::size_t n = m.x.size();
+    const double scale = 0.75 + 0.5 * u(rng);
+    for (std::size_t i = 0; i < n; ++i) m.x[i] *= scale, m.y[i] *= scale, m.z[i] *= scale;
+    std::vector<double> vx(n), vy(n), vz(n), mass(n), radius(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      mass[i] = 0.5 + 1.5 * u(rng), radius[i] = 0.9 + 0.2 * u(rng);
+      if (i % 5 == 0) mass[i] *= 0.05, radius[i] *= 0.4;
+    }
+    const auto edges = edges_of_tets(m.tetrahedra);
+    physics::Bodies<3> bodies{{m.x, m.y, m.z}, {vx, vy, vz}, mass, radius, {}};
+    physics::Connectivity<3> conn{edges, m.tetrahedra};
+    const Params params{.kd = 0.2 + 3 * u(rng), .kv = 0.2 + 3 * u(rng), .damping = 1};
+    std::vector<double> rows, blocks;
+    const double bound = Physics<3>::stiffness_bound(bodies, conn, params, &rows, &blocks);
+    const auto at = [&](std::int32_t i) { return Eigen::Vector3d(m.x[i], m.y[i], m.z[i]); };
+    std::vector<double> row(n, 0.0), tets(n, 0.0), off(n, 0.0);
+    std::vector<Eigen::Matrix3d> diag(n, Eigen::Matrix3d::Zero());
+    for (const auto& e : edges) {
+      const Eigen::Vector3d d = at(e[1]) - at(e[0]);
+      const Eigen::Vector3d unit = d.normalized();
+      const double c = 1 - (radius[e[0]] + radius[e[1]]) / d.norm();
+      const Eigen::Matrix3d k =
+          2 * params.kd * (unit * unit.transpose() + c * (Eigen::Matrix3d::Identity() - unit * unit.transpose()));
+      const double coupling = 2 * params.kd * std::max(1.0, std::abs(c));
+      for (int side = 0; side < 2; ++side) {
+        row[e[side]] += 4 * params.kd;
+        diag[e[side]] += k;
+        off[e[side]] += coupling / std::sqrt(mass[e[1 - side]]);
+      }
+    }
+    for (const auto& t : m.tetrahedra) {
+      Eigen::Vector3d p[4], g[4];
+      for (int v = 0; v < 4; ++v) p[v] = at(t[v]);
+      g[1] = (p[2] - p[0]).cross(p[3] - p[0]) / 6;
+      g[2] = (p[3] - p[0]).cross(p[1] - p[0]) / 6;
+      g[3] = (p[1] - p[0]).cross(p[2] - p[0]) / 6;
+      g[0] = -(g[1] + g[2] + g[3]);
+      const double volume = (p[1] - p[0]).dot((p[2] - p[0]).cross(p[3] - p[0])) / 6;
+      const auto rest = [&](int a, int b) { return radius[t[a]] + radius[t[b]]; };
+      const double excess =
+          std::abs(volume - physics::rest_volume({rest(0, 1), rest(0, 2), rest(0, 3), rest(1, 2), rest(1, 3), rest(2, 3)}));
+      double g2 = 0, perimeter = 0;
+      for (int v = 0; v < 4; ++v) {
+        g2 += g[v].squaredNorm();
+        double face = 0;  // the face opposite v
+        for (int a = 0; a < 4; ++a)
+          for (int b = a + 1; b < 4; ++b)
+            if (a != v && b != v) face += (p[a] - p[b]).norm();
+        perimeter = std::max(perimeter, face);
+      }
+      for (int v = 0; v < 4; ++v) {
+        row[t[v]] += 2 * params.kv * (g2 + excess * perimeter / 6);
+        double part = 2 * params.kv * g[v].squaredNorm() / mass[t[v]];
+        for (int w = 0; w < 4; ++w) {
+          if (w == v) continue;
+          int k = -1, q = -1;  // the edge opposite vw
+          for (int a = 0; a < 4; ++a)
+            if (a != v && a != w) (k < 0 ? k : q) = a;
+          part += 2 * params.kv * (g[v].norm() * g[w].norm() + excess * (p[k] - p[q]).norm() / 6) /
+                  std::sqrt(mass[t[v]] * mass[t[w]]);
+        }
+        tets[t[v]] += part;
+      }
+    }
+    REQUIRE(rows.size() == n);
+    REQUIRE(blocks.size() == n);
+    double expected_bound = std::numeric_limits<double>::infinity(), per_element = 0, block = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      double gershgorin = 0;
+      for (int a = 0; a < 3; ++a)
+        gershgorin = std::max(gershgorin, std::abs(diag[i](a, 0)) + std::abs(diag[i](a, 1)) + std::abs(diag[i](a, 2)));
+      const double b = gershgorin / mass[i] + off[i] / std::sqrt(mass[i]) + tets[i];
+      INFO("seed " << seed << ", cell " << i);
+      CHECK(rows[i] == Approx(row[i]).epsilon(1e-12));
+      CHECK(blocks[i] == Approx(b).epsilon(1e-8));  // (the step's rows carry a 1e-9 margin)
+      CHECK(blocks[i] >= b);
+      per_element = std::max(per_element, row[i] / mass[i]);
+      block = std::max(block, b);
+    }
+    expected_bound = std::min(per_element, block);
+    CHECK(bound == Approx(expected_bound).epsilon(1e-8));
+  }
 }
 
 TEST_CASE("Random perturbed meshes integrate without blow-up", "[sim][physics]") {

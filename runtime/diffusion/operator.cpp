@@ -268,38 +268,44 @@ namespace {
 
 // Tetrahedron t's six pair weights −(a_i·a_j)/(9 vol) (pairs 01 02 03 12 13 23) and a quarter of
 // its volume, a[k] the area vector of the face opposite k (half the cross product); only
-// products a_i·a_j enter, so a consistent (inward or outward) choice is all that matters.
+// products a_i·a_j enter, so a consistent (inward or outward) choice is all that matters. With
+// u_k = p_k − p_0, the normals n_1 = u_2×u_3, n_2 = u_3×u_1, n_3 = u_1×u_2 of the faces opposite
+// 1, 2, 3 all point the same way (inward for a positive tetrahedron, outward for a negative one),
+// and so does n_0 = −(n_1 + n_2 + n_3), the face opposite 0 (the four area vectors sum to zero):
+// a_i·a_j = n_i·n_j / 4 either way, and the weight is −(n_i·n_j) / (6 · 6vol) with |6vol| = |u_1·n_1|.
 // A degenerate tetrahedron gives zeros (and false).
 bool tet_weights(std::span<const double> x, std::span<const double> y, std::span<const double> z,
                  const std::array<std::int32_t, 4>& t, std::array<double, 7>& out) {
-  using V3 = std::array<double, 3>;
-  auto sub = [](const V3& a, const V3& b) { return V3{a[0] - b[0], a[1] - b[1], a[2] - b[2]}; };
-  auto cross = [](const V3& a, const V3& b) {
-    return V3{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+  double u[4][3];
+  for (int k = 1; k < 4; ++k) {
+    u[k][0] = x[t[k]] - x[t[0]];
+    u[k][1] = y[t[k]] - y[t[0]];
+    u[k][2] = z[t[k]] - z[t[0]];
+  }
+  const auto cross = [](const double* a, const double* b, double* c) {
+    c[0] = a[1] * b[2] - a[2] * b[1];
+    c[1] = a[2] * b[0] - a[0] * b[2];
+    c[2] = a[0] * b[1] - a[1] * b[0];
   };
-  auto dot = [](const V3& a, const V3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
-  V3 p[4];
-  for (int k = 0; k < 4; ++k) p[k] = {x[t[k]], y[t[k]], z[t[k]]};
-  const double six_vol = std::abs(dot(sub(p[1], p[0]), cross(sub(p[2], p[0]), sub(p[3], p[0]))));
+  double n[4][3];
+  cross(u[2], u[3], n[1]);
+  cross(u[3], u[1], n[2]);
+  cross(u[1], u[2], n[3]);
+  for (int d = 0; d < 3; ++d) n[0][d] = -(n[1][d] + n[2][d] + n[3][d]);
+  const double six_vol = std::abs(u[1][0] * n[1][0] + u[1][1] * n[1][1] + u[1][2] * n[1][2]);
   if (!(six_vol > 0)) {
     out.fill(0.0);
     return false;
   }
-  V3 a[4];
-  for (int k = 0; k < 4; ++k) {
-    const V3& q0 = p[(k + 1) % 4];
-    const V3& q1 = p[(k + 2) % 4];
-    const V3& q2 = p[(k + 3) % 4];
-    V3 n = cross(sub(q1, q0), sub(q2, q0));
-    // orient every face normal away from its opposite vertex
-    if (dot(n, sub(q0, p[k])) < 0) n = {-n[0], -n[1], -n[2]};
-    a[k] = {0.5 * n[0], 0.5 * n[1], 0.5 * n[2]};
-  }
-  const double vol = six_vol / 6;
-  int q = 0;
-  for (int i = 0; i < 4; ++i)
-    for (int j = i + 1; j < 4; ++j) out[q++] = -dot(a[i], a[j]) / (9 * vol);
-  out[6] = vol / 4;
+  const double factor = -1 / (6 * six_vol);
+  const auto dot = [](const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
+  out[0] = factor * dot(n[0], n[1]);
+  out[1] = factor * dot(n[0], n[2]);
+  out[2] = factor * dot(n[0], n[3]);
+  out[3] = factor * dot(n[1], n[2]);
+  out[4] = factor * dot(n[1], n[3]);
+  out[5] = factor * dot(n[2], n[3]);
+  out[6] = six_vol / 24;
   return true;
 }
 

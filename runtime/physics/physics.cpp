@@ -157,31 +157,14 @@ double rest_area(double ra, double rb, double rc) {
 }
 
 double rest_volume(const std::array<double, 6>& l) {
-  // Cayley–Menger: 288 V² = det of the bordered matrix of squared distances.
-  const double d01 = l[0] * l[0], d02 = l[1] * l[1], d03 = l[2] * l[2];
-  const double d12 = l[3] * l[3], d13 = l[4] * l[4], d23 = l[5] * l[5];
-  double m[5][5] = {{0, 1, 1, 1, 1},
-                    {1, 0, d01, d02, d03},
-                    {1, d01, 0, d12, d13},
-                    {1, d02, d12, 0, d23},
-                    {1, d03, d13, d23, 0}};
-  double det = 1;  // Gaussian elimination with partial pivoting
-  for (int c = 0; c < 5; ++c) {
-    int pivot = c;
-    for (int r = c + 1; r < 5; ++r)
-      if (std::abs(m[r][c]) > std::abs(m[pivot][c])) pivot = r;
-    if (m[pivot][c] == 0) return 0;
-    if (pivot != c) {
-      for (int k = 0; k < 5; ++k) std::swap(m[c][k], m[pivot][k]);
-      det = -det;
-    }
-    det *= m[c][c];
-    for (int r = c + 1; r < 5; ++r) {
-      const double f = m[r][c] / m[c][c];
-      for (int k = c; k < 5; ++k) m[r][k] -= f * m[c][k];
-    }
-  }
-  return det > 0 ? std::sqrt(det / 288) : 0.0;
+  // Cayley–Menger in closed form: with corner 0's edges a, b, c (to 1, 2, 3) and the opposite
+  // ones, 2 u_j·u_k = |u_j|² + |u_k|² − |u_j − u_k|² gives the Gram determinant of u_1, u_2, u_3,
+  // 36 V² = a²b²c² + XYZ/4 − (a²X² + b²Y² + c²Z²)/4 with X = b² + c² − |e_23|², Y = a² + c² − |e_13|²,
+  // Z = a² + b² − |e_12|² (= 2 u_2·u_3, 2 u_1·u_3, 2 u_1·u_2). Negative: no such tetrahedron.
+  const double a2 = l[0] * l[0], b2 = l[1] * l[1], c2 = l[2] * l[2];
+  const double x = b2 + c2 - l[5] * l[5], y = a2 + c2 - l[4] * l[4], z = a2 + b2 - l[3] * l[3];
+  const double v144 = 4 * a2 * b2 * c2 + x * y * z - (a2 * x * x + b2 * y * y + c2 * z * z);  // 144 V²
+  return v144 > 0 ? std::sqrt(v144 / 144) : 0.0;
 }
 
 template <int Dim>

@@ -79,6 +79,31 @@ TEST_CASE("Rest measures: Heron and Cayley-Menger", "[sim][physics]") {
   CHECK(physics::rest_volume({s, s, s, s, s, s}) == Approx(s * s * s / (6 * std::sqrt(2.0))));
   // the corner of a unit cube: edges 1, 1, 1 at the corner and √2 across
   CHECK(physics::rest_volume({1, 1, 1, std::sqrt(2.0), std::sqrt(2.0), std::sqrt(2.0)}) == Approx(1.0 / 6));
+  // Random tetrahedra: the edge lengths of corners placed at random give back |det| / 6, and the
+  // tangent spheres' tetrahedra (edges r_a + r_b, as the step asks) the Cayley–Menger determinant
+  // by Eigen's LU.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1), radius(0.05, 2);
+  for (int trial = 0; trial < 2000; ++trial) {
+    Eigen::Vector3d p[4];
+    for (auto& q : p) q = Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const auto d = [&](int a, int b) { return (p[a] - p[b]).norm(); };
+    const double volume = std::abs((p[1] - p[0]).dot((p[2] - p[0]).cross(p[3] - p[0]))) / 6;
+    const std::array<double, 6> l = {d(0, 1), d(0, 2), d(0, 3), d(1, 2), d(1, 3), d(2, 3)};
+    INFO("trial " << trial);
+    CHECK(physics::rest_volume(l) == Approx(volume).epsilon(1e-9).margin(1e-12));
+    double r[4];
+    for (double& x : r) x = radius(rng);
+    const std::array<double, 6> t = {r[0] + r[1], r[0] + r[2], r[0] + r[3], r[1] + r[2], r[1] + r[3], r[2] + r[3]};
+    Eigen::Matrix<double, 5, 5> cm;
+    cm << 0, 1, 1, 1, 1, 1, 0, t[0] * t[0], t[1] * t[1], t[2] * t[2], 1, t[0] * t[0], 0, t[3] * t[3], t[4] * t[4], 1,
+        t[1] * t[1], t[3] * t[3], 0, t[5] * t[5], 1, t[2] * t[2], t[4] * t[4], t[5] * t[5], 0;
+    // (A small sphere among three large ones may not reach all three: no tetrahedron, volume 0.)
+    const double det = cm.determinant();
+    CHECK(physics::rest_volume(t) == Approx(det > 0 ? std::sqrt(det / 288) : 0.0).epsilon(1e-10).margin(1e-12));
+  }
+  // Lengths no tetrahedron has (a triangle inequality fails): 0.
+  CHECK(physics::rest_volume({1, 1, 3, 1, 1, 1}) == 0);
 }
 
 TEST_CASE("Elastic forces are minus the energy gradient (2D and 3D)", "[sim][physics]") {

@@ -649,15 +649,18 @@ bool smooth_cell(Complex& k, CellIndex c, bool boundary) {
   if (!k.alive(c) || k.incident(c).empty()) return false;
   const Complex::LinkShape shape = k.link_shape_3d(c);
   if (shape != Complex::LinkShape::Sphere && !(boundary && shape == Complex::LinkShape::Disk)) return false;
+  // The smallest dihedral angle of c's star with c at p: the angle of the smallest normal dot
+  // (angle_of_dot is monotone, so this is the smallest of the tetrahedra's min_dihedral, with
+  // one arc cosine per star instead of one per tetrahedron).
   auto star_quality = [&](const Eigen::Vector3d& p) {
-    double q = M_PI;
+    double d = 1;
     for (SimplexIndex s : k.incident(c)) {
       const Simplex& t = k.simplex(s);
       Eigen::Vector3d v[4];
       for (int i = 0; i < 4; ++i) v[i] = t[i] == c ? p : pos(k, t[i]);
-      q = std::min(q, min_dihedral(v[0], v[1], v[2], v[3]));
+      d = std::min(d, min_normal_dot(v[0], v[1], v[2], v[3]));
     }
-    return q;
+    return angle_of_dot(d);
   };
   const Eigen::Vector3d p0 = pos(k, c);
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();

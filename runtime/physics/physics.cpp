@@ -269,36 +269,17 @@ constexpr int kFace[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
 // relative margin covers the roundings of 1/6 and 1/36).
 double tet_rows(const double* const p[4], double excess, double kv, const double* ism, double* out) {
   constexpr double kSixth = 1.0 / 6, kThirtySixth = 1.0 / 36;
-  double e[4][3];  // e[v] = p_v − p_0 (v = 1, 2, 3)
-  for (int k = 0; k < 3; ++k) {
-    e[1][k] = p[1][k] - p[0][k];
-    e[2][k] = p[2][k] - p[0][k];
-    e[3][k] = p[3][k] - p[0][k];
-  }
+  Vec<3> q[4];
+  for (int v = 0; v < 4; ++v) q[v] = {p[v][0], p[v][1], p[v][2]};
+  const Vec<3> e1 = sub<3>(q[1], q[0]), e2 = sub<3>(q[2], q[0]), e3 = sub<3>(q[3], q[0]);
   // 6 ∂vol/∂p_v: (p2−p0)×(p3−p0), (p3−p0)×(p1−p0), (p1−p0)×(p2−p0), and minus their sum for p0.
-  double g[4][3];
-  const auto cross3 = [](const double* a, const double* b, double* c) {
-    c[0] = a[1] * b[2] - a[2] * b[1];
-    c[1] = a[2] * b[0] - a[0] * b[2];
-    c[2] = a[0] * b[1] - a[1] * b[0];
-  };
-  cross3(e[2], e[3], g[1]);
-  cross3(e[3], e[1], g[2]);
-  cross3(e[1], e[2], g[3]);
+  Vec<3> g[4] = {{}, cross(e2, e3), cross(e3, e1), cross(e1, e2)};
   for (int k = 0; k < 3; ++k) g[0][k] = -(g[1][k] + g[2][k] + g[3][k]);
   // The squares of the four gradients and the six edges, then their square roots in one loop.
-  double sq[10];
-  for (int v = 0; v < 4; ++v) sq[v] = g[v][0] * g[v][0] + g[v][1] * g[v][1] + g[v][2] * g[v][2];
-  const auto square = [](const double* a, const double* b) {
-    const double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-    return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-  };
-  sq[4] = e[1][0] * e[1][0] + e[1][1] * e[1][1] + e[1][2] * e[1][2];  // 01
-  sq[5] = e[2][0] * e[2][0] + e[2][1] * e[2][1] + e[2][2] * e[2][2];  // 02
-  sq[6] = e[3][0] * e[3][0] + e[3][1] * e[3][1] + e[3][2] * e[3][2];  // 03
-  sq[7] = square(p[1], p[2]);
-  sq[8] = square(p[1], p[3]);
-  sq[9] = square(p[2], p[3]);
+  const auto square = [](const Vec<3>& d) { return d[0] * d[0] + d[1] * d[1] + d[2] * d[2]; };
+  const double sq[10] = {square(g[0]), square(g[1]), square(g[2]), square(g[3]),
+                         square(e1),   square(e2),   square(e3),   square(sub<3>(q[2], q[1])),
+                         square(sub<3>(q[3], q[1])), square(sub<3>(q[3], q[2]))};  // 01 02 03 12 13 23
   double root[10];
   for (int i = 0; i < 10; ++i) root[i] = std::sqrt(sq[i]);
   const double gg = sq[0] + sq[1] + sq[2] + sq[3];
@@ -410,7 +391,8 @@ void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>&
     if constexpr (Dim == 3) block_.resize(n);
   }
   const bool active = !bodies.active_force[0].empty();
-  const double edge_row = kEdgeCurvature * params.kd, two_kd = 2 * params.kd, inv_two_kd = 1 / two_kd;
+  // (Without springs, kd = 0, their part of the block bound is zero: c = 0, not 0 · ∞.)
+  const double edge_row = kEdgeCurvature * params.kd, two_kd = 2 * params.kd, inv_two_kd = two_kd > 0 ? 1 / two_kd : 0.0;
   for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
     const ChunkRange r = chunk_range(chunk, n);
     const std::int32_t* edge_start = incidence.edge_start.data();
@@ -615,7 +597,8 @@ double Physics<Dim>::bound(const Bodies<Dim>& bodies) const {
   double lambda = bound_of_rows<Dim>(bodies, row_);
   if constexpr (Dim == 3) {
     double blocks = 0;
-    for (double b : block_) blocks = std::max(blocks, b);
+    for (double b : block_)
+      if (!(b <= blocks)) blocks = b;  // a NaN row makes the maximum NaN (std::max would drop it)
     if (blocks < lambda) lambda = blocks;  // (NaN-safe: a NaN block bound is never taken)
   }
   return lambda;

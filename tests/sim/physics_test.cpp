@@ -375,7 +375,8 @@ TEST_CASE("The 3D stiffness bound's per-cell rows are those of the formulas, ele
   // matrices, on perturbed, stretched and compressed blocks with light cells. The rows R_i and
   // B_i must agree to rounding: a wrong pairing of a coupling with its opposite edge, a missing
   // corner or a lost factor would move them far more.
-  for (unsigned seed = 1; seed <= 4; ++seed) {
+  // Seed 5 without springs (a genome's spring = 0 is allowed): their part is zero, not NaN.
+  for (unsigned seed = 1; seed <= 5; ++seed) {
     std::mt19937 rng(40 + seed);
     std::uniform_real_distribution<double> u(0, 1);
     test::Mesh3 m = test::cube_grid(3, 3, 3, 2.0, 0.3, seed);
@@ -390,7 +391,7 @@ TEST_CASE("The 3D stiffness bound's per-cell rows are those of the formulas, ele
     const auto edges = edges_of_tets(m.tetrahedra);
     physics::Bodies<3> bodies{{m.x, m.y, m.z}, {vx, vy, vz}, mass, radius, {}};
     physics::Connectivity<3> conn{edges, m.tetrahedra};
-    const Params params{.kd = 0.2 + 3 * u(rng), .kv = 0.2 + 3 * u(rng), .damping = 1};
+    const Params params{.kd = seed == 5 ? 0.0 : 0.2 + 3 * u(rng), .kv = 0.2 + 3 * u(rng), .damping = 1};
     std::vector<double> rows, blocks;
     const double bound = Physics<3>::stiffness_bound(bodies, conn, params, &rows, &blocks);
     const auto at = [&](std::int32_t i) { return Eigen::Vector3d(m.x[i], m.y[i], m.z[i]); };
@@ -445,7 +446,7 @@ TEST_CASE("The 3D stiffness bound's per-cell rows are those of the formulas, ele
     }
     REQUIRE(rows.size() == n);
     REQUIRE(blocks.size() == n);
-    double expected_bound = std::numeric_limits<double>::infinity(), per_element = 0, block = 0;
+    double per_element = 0, block = 0;
     for (std::size_t i = 0; i < n; ++i) {
       double gershgorin = 0;
       for (int a = 0; a < 3; ++a)
@@ -458,8 +459,7 @@ TEST_CASE("The 3D stiffness bound's per-cell rows are those of the formulas, ele
       per_element = std::max(per_element, row[i] / mass[i]);
       block = std::max(block, b);
     }
-    expected_bound = std::min(per_element, block);
-    CHECK(bound == Approx(expected_bound).epsilon(1e-8));
+    CHECK(bound == Approx(std::min(per_element, block)).epsilon(1e-8));
   }
 }
 

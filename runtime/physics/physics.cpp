@@ -499,9 +499,10 @@ void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>&
   x_.swap(x_next_);
 }
 
-// The first half of a sub-step from the carried forces (once a new bound has chosen h).
+// From the forces of the last cell pass: the pending sub-step's closing half kick and damping
+// (close > 0), then the next one's half kick and drift (open > 0).
 template <int Dim>
-void Physics<Dim>::open_pass(const Bodies<Dim>& bodies, double h) {
+void Physics<Dim>::open_pass(const Bodies<Dim>& bodies, double close, double damp, double open) {
   const std::size_t n = bodies.mass.size();
   for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
     const ChunkRange r = chunk_range(chunk, n);
@@ -509,8 +510,13 @@ void Physics<Dim>::open_pass(const Bodies<Dim>& bodies, double h) {
       double* v = bodies.velocity[k].data();
       const double* f = force_[k].data();
       for (std::size_t i = r.begin; i < r.end; ++i) {
-        v[i] += 0.5 * h * f[i] / bodies.mass[i];
-        x_[i * Dim + k] += h * v[i];
+        double vi = v[i];
+        if (close > 0) vi = (vi + 0.5 * close * f[i] / bodies.mass[i]) * damp;
+        if (open > 0) {
+          vi += 0.5 * open * f[i] / bodies.mass[i];
+          x_[i * Dim + k] += open * vi;
+        }
+        v[i] = vi;
       }
     }
   });
@@ -556,11 +562,9 @@ void Physics<Dim>::prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& c
   }
   const Incidence inc = incidence(connectivity, n);
   inc_ = inc;
-  // The same lists and the same positions as the last step ended with (same_as_last()): x_,
-  // the other cells and the faces are what this would write.
-  if (same_lists) return;
   // The positions interleaved (one cache line per cell for the element gathers), twice: the cell
-  // pass reads one and writes the other. Each edge incidence's other cell.
+  // pass reads one and writes the other. Unless the lists are the last step's (Connectivity::
+  // version), each edge incidence's other cell and each simplex incidence's face.
   x_.resize(n * Dim);
   x_next_.resize(n * Dim);
   inv_sqrt_mass_.resize(n);
@@ -571,6 +575,7 @@ void Physics<Dim>::prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& c
     for (std::size_t i = r.begin; i < r.end; ++i) {
       for (int k = 0; k < Dim; ++k) x_[i * Dim + k] = bodies.position[k][i];
       inv_sqrt_mass_[i] = 1 / std::sqrt(bodies.mass[i]);
+      if (same_lists) continue;
       for (std::int32_t j = inc.edge_start[i]; j < inc.edge_start[i + 1]; ++j) {
         const std::int32_t item = inc.edges[static_cast<std::size_t>(j)];
         edge_other_[static_cast<std::size_t>(j)] = connectivity.edges[static_cast<std::size_t>(item >> 1)][1 - (item & 1)];
@@ -604,83 +609,28 @@ double Physics<Dim>::bound(const Bodies<Dim>& bodies) const {
   return lambda;
 }
 
-// Whether this step starts where the last one ended (see Connectivity::version): the same
-// lists, stiffnesses, and per cell bit for bit the same position, radius and active force; in 3D
-// also the same masses (the block bound weighs its rows by them). Then the forces and the bound
-// at the start are those the last step's final passes computed, to the bit.
-template <int Dim>
-bool Physics<Dim>::same_as_last(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
-                                const Params& params) {
-  const std::size_t n = bodies.mass.size();
-  if (connectivity.version == 0 || connectivity.version != last_version_ || params.kd != last_kd_ ||
-      params.kv != last_kv_ || last_radius_.size() != n || x_.size() != n * Dim)
-    return false;
-  const bool active = !bodies.active_force[0].empty();
-  if (active != (last_active_.size() == n * Dim)) return false;
-  std::vector<std::uint8_t>& differs = differs_;
-  differs.assign(chunk_count(n), 0);
-  for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
-    const ChunkRange r = chunk_range(chunk, n);
-    bool d = false;
-    for (std::size_t i = r.begin; i < r.end; ++i) {
-      d |= bodies.radius[i] != last_radius_[i];
-      if constexpr (Dim == 3) d |= 1 / std::sqrt(bodies.mass[i]) != inv_sqrt_mass_[i];
-      for (int k = 0; k < Dim; ++k) {
-        d |= bodies.position[k][i] != x_[i * Dim + k];
-        if (active) d |= bodies.active_force[k][i] != last_active_[i * Dim + k];
-      }
-    }
-    differs[chunk] = d;
-  });
-  return std::find(differs.begin(), differs.end(), 1) == differs.end();
-}
-
-template <int Dim>
-void Physics<Dim>::remember(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params) {
-  last_version_ = connectivity.version;
-  if (last_version_ == 0 || !bound_at_end_) return;  // (no step can start from this one's end)
-  last_kd_ = params.kd, last_kv_ = params.kv;
-  const std::size_t n = bodies.mass.size();
-  const bool active = !bodies.active_force[0].empty();
-  last_radius_.resize(n);
-  last_active_.resize(active ? n * Dim : 0);
-  for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
-    const ChunkRange r = chunk_range(chunk, n);
-    for (std::size_t i = r.begin; i < r.end; ++i) {
-      last_radius_[i] = bodies.radius[i];
-      if (active)
-        for (int k = 0; k < Dim; ++k) last_active_[i * Dim + k] = bodies.active_force[k][i];
-    }
-  });
-}
-
 template <int Dim>
 StepReport Physics<Dim>::step(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
                               const Params& params, double dt) {
   constexpr int kReestimateEvery = 32;  // sub-steps between stiffness bounds
   const std::size_t n = bodies.mass.size();
   StepReport report;
-  // Lists the same as the last step's: the next step will probably have them too, so the final
-  // pass takes the bound it may start from. Otherwise (the lists change every step, as the 3D
-  // mesh stage's flips make them) that bound would be thrown away: the final pass skips it, and a
-  // step that does find everything as this one left it computes the forces again, the same bits.
-  const bool lists_kept = connectivity.version != 0 && connectivity.version == last_version_;
-  report.carried = bound_at_end_ && same_as_last(bodies, connectivity, params);
-  prepare(bodies, connectivity, report.carried);
+  report.lists_reused = connectivity.version != 0 && connectivity.version == last_version_ &&
+                        edge_other_.size() == inc_.edges.size() && x_.size() == n * Dim;
+  prepare(bodies, connectivity, report.lists_reused);
+  last_version_ = connectivity.version;
   const Incidence inc = inc_;
-  // F(x) at the start, with the stiffness bound of the same geometry (or both as the last step
-  // ended, when it ended here); then F is carried from sub-step to sub-step. A sub-step is two
-  // passes: the elements' forces at the drifted positions, then per cell the gather, the closing
-  // half kick and damping, and within a batch the next sub-step's half kick and drift. A batch's
-  // last sub-step also takes the bound, for the next batch or the next step.
-  if (!report.carried) {
-    element_pass(connectivity, params, true);
-    cell_pass(bodies, connectivity, inc, params, {true, 0, 1, 0});
-  }
-  bound_at_end_ = true;  // (at the start: if no sub-step runs, the step ends with it)
   const double safety = params.safety > 0 ? params.safety : Dim == 2 ? kSafety2D : kSafety3D;
   double remaining = dt;
+  // A batch of sub-steps of one length h: F(x) with the stiffness bound of the same geometry,
+  // which chooses h; then one light pass closes the sub-step before (the last step's, pending,
+  // or the last batch's: its second half kick and damping, with these forces) and opens the
+  // first (half kick, drift). Each further sub-step is two passes: the elements' forces at the
+  // drifted positions, then per cell the gather, the closing half kick and damping, the next
+  // half kick and drift. The batch's last closing half kick is left pending.
   while (remaining > 0 && !report.capped) {
+    element_pass(connectivity, params, true);
+    cell_pass(bodies, connectivity, inc, params, {true, 0, 1, 0});
     const double lambda = bound(bodies);
     const double stable = lambda > 0 ? safety / std::sqrt(lambda) : remaining;
     double count = std::ceil(remaining / stable);
@@ -693,26 +643,37 @@ StepReport Physics<Dim>::step(const Bodies<Dim>& bodies, const Connectivity<Dim>
     const double damp = 1 / (1 + h * params.damping);
     const double left = remaining - batch * h;  // after this batch
     const bool more = !report.capped && left >= 1e-12 * dt;
-    open_pass(bodies, h);
-    // The bound at the step's end is needed only if the next step may start from it.
-    const bool rows = more || lists_kept;
-    for (int s = 0; s < batch; ++s) {
-      const bool last = s + 1 == batch;
-      element_pass(connectivity, params, last && rows);
-      cell_pass(bodies, connectivity, inc, params, {last && rows, h, damp, last ? 0.0 : h});
+    open_pass(bodies, pending_, pending_damp_, h);
+    for (int s = 1; s < batch; ++s) {
+      element_pass(connectivity, params, false);
+      cell_pass(bodies, connectivity, inc, params, {false, h, damp, h});
     }
+    pending_ = h, pending_damp_ = damp;
     report.substeps += batch;
     report.substep = h;
     remaining = more ? left : 0;
-    bound_at_end_ = rows;
   }
   for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
     const ChunkRange r = chunk_range(chunk, n);
     for (std::size_t i = r.begin; i < r.end; ++i)
       for (int k = 0; k < Dim; ++k) bodies.position[k][i] = x_[i * Dim + k];
   });
-  remember(bodies, connectivity, params);
   return report;
+}
+
+template <int Dim>
+void Physics<Dim>::close(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params) {
+  if (!(pending_ > 0)) return;
+  const bool same = connectivity.version != 0 && connectivity.version == last_version_ &&
+                    edge_other_.size() == inc_.edges.size() && x_.size() == bodies.mass.size() * Dim;
+  prepare(bodies, connectivity, same);
+  last_version_ = connectivity.version;
+  // The forces as the next step's first pass computes them (its bound aside: the same bits),
+  // and the half kick as its light pass takes it.
+  element_pass(connectivity, params, false);
+  cell_pass(bodies, connectivity, inc_, params, {false, 0, 1, 0});
+  open_pass(bodies, pending_, pending_damp_, 0);
+  pending_ = 0;
 }
 
 template class Physics<2>;

@@ -34,11 +34,8 @@ struct Connectivity {
   // cell in the order the serial pass adds them: the same bits for any thread count.
   std::span<const std::int32_t> cell_edge_start, cell_edges, cell_simplex_start, cell_simplices;
   // Optional: non-zero names these exact lists (the same version must never be given for other
-  // lists). Then a step() whose version, cells, positions, radii, active forces and stiffnesses
-  // are bit for bit those the last step() ended with starts from the forces and bound it ended
-  // with instead of computing them again (the same bits; StepReport::carried). A step ends with
-  // that bound only when its version was also the step before's (lists that change every step
-  // would never use it), so the second step on new lists computes its start again.
+  // lists). A step() whose version is the last step()'s reuses the per-incidence tables it built
+  // from them (StepReport::lists_reused; the same bits either way).
   std::uint64_t version = 0;
   // Optional: a key >= 0 per simplex that stays with it while it lives (the complex's simplex
   // slot). The preferred measures are then cached per key rather than per position in the list,
@@ -80,7 +77,7 @@ struct StepReport {
   int substeps = 0;
   double substep = 0;         // the sub-step length h
   bool capped = false;        // max_substeps was hit (h then exceeds the stability bound)
-  bool carried = false;       // started from the last step's final forces (Connectivity::version)
+  bool lists_reused = false;  // the last step's per-incidence tables were reused (Connectivity::version)
 };
 
 // Preferred measure of a simplex whose edges have their rest lengths: Heron's formula in 2D,
@@ -89,16 +86,32 @@ double rest_area(double ra, double rb, double rc);
 double rest_volume(const std::array<double, 6>& edge_lengths);  // edges 01 02 03 12 13 23
 
 // Integrates the bodies over dt with velocity-Verlet (symplectic, kick-drift-kick) sub-steps
-// and implicit damping:  v += h/2 F(x)/m;  x += h v;  v += h/2 F(x)/m;  v /= 1 + h·damping,
-// so the velocity is synchronous with the positions and E + K sampled between steps has
-// only an O((hω)²) bounded error, never a drift (damping only removes kinetic energy).
-// F = −∇E + active force, the number of sub-steps chosen from a bound on the stiffest mode
-// every few sub-steps (the geometry changes within a step). A Physics object keeps its scratch arrays between calls.
+// and implicit damping:  v += h/2 F(x)/m;  x += h v;  v += h/2 F(x)/m;  v /= 1 + h·damping.
+// F = −∇E + active force, the number of sub-steps chosen from a bound on the stiffest mode at
+// the step's start and every few sub-steps (the geometry changes within a step).
+//
+// The last sub-step's closing half kick is left pending to the next step(), which takes it with
+// the forces it computes anyway at its start: F once per sub-step, not once more at the step's
+// end (between steps the mesh flips, cells grow, divide and collide, so the forces at the end
+// would have to be computed again at the start). Between steps bodies.velocity therefore holds
+// the velocity after the last drift, half a kick short; close() takes the pending half kick
+// (one force evaluation), after which the velocity is synchronous with the positions and E + K
+// has only an O((hω)²) bounded error, never a drift (damping only removes kinetic energy).
+// Stepping on after close() gives the same bits as without it. A Physics object integrates one
+// set of bodies (the pending kick is theirs; forget() drops it) and keeps its scratch arrays
+// between calls.
 template <int Dim>
 class Physics {
  public:
   StepReport step(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
                   const Params& params, double dt);
+  // Takes the last step's pending closing half kick and damping at the current positions, so
+  // that bodies.velocity is synchronous with them (for energies and tests); nothing if none.
+  void close(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params);
+  // Whether a closing half kick is pending (after a step() of at least one sub-step).
+  bool pending() const { return pending_ > 0; }
+  // Drops the pending half kick (for bodies whose velocities were set anew).
+  void forget() { pending_ = 0; }
   // Elastic and kinetic energy of the current state (for stats and tests).
   static Energy energy(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
                        const Params& params);
@@ -128,9 +141,7 @@ class Physics {
   void element_pass(const Connectivity<Dim>& connectivity, const Params& params, bool rows);
   void cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Incidence& incidence,
                  const Params& params, const CellUpdate& update);
-  void open_pass(const Bodies<Dim>& bodies, double h);
-  bool same_as_last(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params);
-  void remember(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params);
+  void open_pass(const Bodies<Dim>& bodies, double close, double damp, double open);
   void prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, bool same_lists);
   double bound(const Bodies<Dim>& bodies) const;
 
@@ -146,14 +157,9 @@ class Physics {
   std::vector<double> corner_block_;   // 3D: per simplex corner its part of B_i (element_pass())
   std::vector<double> inv_sqrt_mass_;  // 1 / sqrt(m_i)
   Incidence inc_;              // the step's incidence (see prepare())
-  // What the last step() ended with, for Connectivity::version: the lists' version (0: none),
-  // the stiffnesses, and per cell the radius and active force (x_ holds the positions, force_
-  // the forces and row_ / block_ the bound there).
-  std::uint64_t last_version_ = 0;
-  bool bound_at_end_ = false;  // the last step's final pass took the bound (row_, block_)
-  double last_kd_ = 0, last_kv_ = 0;
-  std::vector<double> last_radius_, last_active_;
-  std::vector<std::uint8_t> differs_;  // same_as_last()'s per-chunk result
+  std::uint64_t last_version_ = 0;  // the last step()'s Connectivity::version (0: none)
+  // The last sub-step's pending closing half kick: its length (0: none) and damping factor.
+  double pending_ = 0, pending_damp_ = 1;
   // Per simplex the factor of its force (see element_pass()) and its Hessian eigenvalue bound;
   // per edge incidence (Incidence::edges) the other cell.
   std::vector<double> simplex_scale_, simplex_row_;

@@ -485,8 +485,8 @@ bool Simulation::stage_physics() {
     cfy_[i] = c < move_[1].size() && std::isfinite(move_[1][c]) ? move_[1][c] : 0.0;
   });
   physics::Bodies<2> bodies{{cx_, cy_}, {cvx_, cvy_}, cmass_, cradius_, {cfx_, cfy_}};
-  // The adjacency's version names its lists: a step that starts where the last ended (nothing
-  // moved, flipped or grew in between) starts from the forces the last one ended with.
+  // The adjacency's version names its lists: while the topology stays, the physics reuses the
+  // per-incidence tables it built from them.
   physics::Connectivity<2> conn{adj_.edges,      adj_.triangles,     adj_.row_start,
                                 adj_.cell_edges, adj_.triangle_start, adj_.cell_triangles,
                                 adjacency_version_};
@@ -496,7 +496,7 @@ bool Simulation::stage_physics() {
   params.damping = genome_.damping;
   physics::StepReport rep = physics2_.step(bodies, conn, params, genome_.dt);
   physics_substeps_ += rep.substeps;
-  physics_carried_ += rep.carried;
+  physics_lists_reused_ += rep.lists_reused;
   if (rep.capped) return fail("physics", "the integrator needed more than its maximum number of sub-steps");
   // Collisions: boundary cells that entered a non-adjacent part of the
   // organism are pushed back out (momentum-conserving, spatial hashing).

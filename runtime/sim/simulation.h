@@ -107,7 +107,7 @@ class Simulation {
   // Rebuilds of the step's compact connectivity (after divisions, deaths or mesh flips).
   int64_t connectivity_rebuilds() const { return static_cast<int64_t>(adjacency_version_ + adjacency3_version_); }
   // 2D physics stages that started from the forces the last one ended with (nothing changed).
-  int64_t physics_carried() const { return physics_carried_; }
+  int64_t physics_lists_reused() const { return physics_lists_reused_; }
   // Actions done and refused, summed over the steps. A division or death is refused when the
   // topology operation could not keep every invariant of the complex (the cell stays as it
   // was; if its genes still ask, it tries again next step).
@@ -203,7 +203,7 @@ class Simulation {
   void count_restores();             // sorts and dedups restored_, adds it to position_restores_
   DiffusionStats diffusion_stats_;
   int64_t physics_substeps_ = 0;
-  int64_t physics_carried_ = 0;
+  int64_t physics_lists_reused_ = 0;
 
   // Kernel inputs (snapshots) and outputs, sized to the cell slots.
   std::vector<double> x_, y_, z_, volume_, radius_;

@@ -88,8 +88,10 @@ bool Simulation::stage_physics_3d() {
   before_physics_.resize(coordinates);
   if (coordinates) std::copy(k.position_data(0), k.position_data(0) + coordinates, before_physics_.begin());
   physics::Bodies<3> bodies{{cx_, cy_, cz_}, {cvx_, cvy_, cvz_}, cmass_, cradius_, {cfx_, cfy_, cfz_}};
+  // (The connectivity's version: while no flip changes the tetrahedra, the per-incidence tables
+  // are reused.)
   physics::Connectivity<3> conn{adj_.edges,  adj3_.tets, adj_.row_start, adj_.cell_edges,
-                                adj3_.tet_start, adj3_.cell_tets, 0, adj3_.tet_slot};
+                                adj3_.tet_start, adj3_.cell_tets, adjacency3_version_, adj3_.tet_slot};
   physics::Params params;
   params.kd = genome_.spring;
   params.kv = genome_.volume;
@@ -98,6 +100,7 @@ bool Simulation::stage_physics_3d() {
   physics3_.runner = threads_ > 1 ? pool_.get() : nullptr;
   const physics::StepReport rep = physics3_.step(bodies, conn, params, genome_.dt);
   physics_substeps_ += rep.substeps;
+  physics_lists_reused_ += rep.lists_reused;
   if (rep.capped) return fail("physics", "the integrator needed more than its maximum number of sub-steps");
   if (genome_.collisions && n > 4) {
     collision::Mesh3 mesh{cx_, cy_, cz_, adj3_.tets};

@@ -8,6 +8,7 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -188,6 +189,7 @@ TEST_CASE("Elastic plus kinetic energy never increases under damping", "[sim][ph
     double worst_rise = 0;  // largest relative rise of the energy over one step
     for (int step = 0; step < 600; ++step) {
       physics.step(o.bodies(), o.connectivity(), params, 0.1);
+      physics.close(o.bodies(), o.connectivity(), params);  // velocities synchronous (the same path on)
       const double energy = Physics<2>::energy(o.bodies(), o.connectivity(), params).total();
       worst_rise = std::max(worst_rise, (energy - previous) / initial);
       previous = energy;
@@ -212,6 +214,7 @@ TEST_CASE("Huge stiffness or a huge dt does not blow up (sub-steps)", "[sim][phy
     const double initial = Physics<2>::energy(o.bodies(), o.connectivity(), params).elastic();
     physics::StepReport report;
     for (int step = 0; step < c.steps; ++step) report = physics.step(o.bodies(), o.connectivity(), params, c.dt);
+    physics.close(o.bodies(), o.connectivity(), params);
     const physics::Energy energy = Physics<2>::energy(o.bodies(), o.connectivity(), params);
     std::printf("[physics] k %.0e dt %.0e: %d sub-steps per step (h %.3g), energy %.3g -> %.3g\n", c.k, c.dt,
                 report.substeps, report.substep, initial, energy.total());
@@ -480,6 +483,7 @@ TEST_CASE("Random perturbed meshes integrate without blow-up", "[sim][physics]")
       Physics<2> physics;
       physics::StepReport report;
       for (int step = 0; step < 20; ++step) report = physics.step(o.bodies(), o.connectivity(), params, dt);
+      physics.close(o.bodies(), o.connectivity(), params);
       const double energy = Physics<2>::energy(o.bodies(), o.connectivity(), params).total();
       INFO("2D seed " << seed << " dt " << dt << " kd " << params.kd << " kv " << params.kv << ": energy "
                       << initial << " -> " << energy << ", " << report.substeps << " sub-steps");
@@ -499,6 +503,7 @@ TEST_CASE("Random perturbed meshes integrate without blow-up", "[sim][physics]")
       Physics<3> physics;
       physics::StepReport report;
       for (int step = 0; step < 20; ++step) report = physics.step(bodies, conn, params, dt);
+      physics.close(bodies, conn, params);
       const double energy = Physics<3>::energy(bodies, conn, params).total();
       INFO("3D seed " << seed << " dt " << dt << ": energy " << initial << " -> " << energy << ", "
                       << report.substeps << " sub-steps");
@@ -509,13 +514,12 @@ TEST_CASE("Random perturbed meshes integrate without blow-up", "[sim][physics]")
   }
 }
 
-TEST_CASE("A step that starts where the last ended takes its forces, to the bit", "[sim][physics]") {
+TEST_CASE("A step whose lists are the last step's reuses its tables and gives the bits of one without", "[sim][physics]") {
   // Two copies of a perturbed lattice with active forces step side by side, one with a
-  // Connectivity::version (the physics may start from the forces the last step ended with), one
-  // without. Between steps the same change is made to both: a radius, a position, an active
-  // force, the stiffness, or nothing. Positions and velocities must stay equal bit for bit, and
-  // the forces are carried exactly in the steps after an unchanged one: any change missed by the
-  // check would start a step from stale forces and the copies would part.
+  // Connectivity::version (the physics reuses the per-incidence tables it built from the same
+  // lists), one without. Between steps the same change is made to both: a radius, a position, an
+  // active force, the stiffness, or nothing. Positions and velocities must stay equal bit for
+  // bit: anything kept from the last step that should not have been would part the copies.
   Organism2 a(test::lattice(9, 8, 2.0), 1.0);
   a.perturb(0.4, 31);
   a.fx.assign(a.mesh.size(), 0);
@@ -526,18 +530,16 @@ TEST_CASE("A step that starts where the last ended takes its forces, to the bit"
   Physics<2> with, without;
   enum Change { kNone, kRadius, kPosition, kActive, kStiffness };
   const Change plan[] = {kNone, kNone, kRadius, kNone, kPosition, kNone, kActive, kNone, kStiffness, kNone, kNone};
-  int carried = 0;
+  int reused = 0;
   for (std::size_t step = 0; step < std::size(plan); ++step) {
     physics::Connectivity<2> versioned = a.connectivity();
     versioned.version = 7;
     const physics::StepReport ra = with.step(a.bodies(), versioned, params, 0.1);
     const physics::StepReport rb = without.step(b.bodies(), b.connectivity(), params, 0.1);
     INFO("step " << step);
-    CHECK_FALSE(rb.carried);
-    // Carried exactly when the last step ended with the bound (its lists were also the step
-    // before's: not so on the first step) and nothing was changed since.
-    CHECK(ra.carried == (step > 1 && plan[step - 1] == kNone));
-    carried += ra.carried;
+    CHECK_FALSE(rb.lists_reused);
+    CHECK(ra.lists_reused == (step > 0));
+    reused += ra.lists_reused;
     CHECK(ra.substeps == rb.substeps);
     CHECK(a.mesh.x == b.mesh.x);
     CHECK(a.mesh.y == b.mesh.y);
@@ -553,11 +555,14 @@ TEST_CASE("A step that starts where the last ended takes its forces, to the bit"
     }
     if (plan[step] == kStiffness) params.kd *= 1.1;
   }
-  CHECK(carried == 5);
-  // The same in 3D, where the bound also weighs by the masses: a changed mass is a change.
+  CHECK(reused == 10);
+  // The same in 3D, where the bound also weighs by the masses (1 / sqrt(m) is kept per cell):
+  // a changed mass is a change; and new lists (another version) are not taken for the old.
   test::Mesh3 m = test::cube_grid(3, 3, 3, 2.0, 0.25, 5);
   const std::size_t n = m.x.size();
   const auto edges = edges_of_tets(m.tetrahedra);
+  auto other = m.tetrahedra;  // the same tetrahedra listed in another order: other tables
+  std::reverse(other.begin(), other.end());
   struct State {
     std::vector<double> x, y, z, vx, vy, vz, mass, radius;
   };
@@ -566,42 +571,86 @@ TEST_CASE("A step that starts where the last ended takes its forces, to the bit"
   State t3 = s3;
   Physics<3> with3, without3;
   for (int step = 0; step < 6; ++step) {
-    physics::Connectivity<3> versioned{edges, m.tetrahedra};
-    versioned.version = 3;
+    const bool reversed = step >= 4;
+    physics::Connectivity<3> versioned{edges, reversed ? other : m.tetrahedra};
+    versioned.version = reversed ? 4 : 3;
     const physics::StepReport ra = with3.step({{s3.x, s3.y, s3.z}, {s3.vx, s3.vy, s3.vz}, s3.mass, s3.radius, {}},
                                               versioned, params, 0.1);
     without3.step({{t3.x, t3.y, t3.z}, {t3.vx, t3.vy, t3.vz}, t3.mass, t3.radius, {}},
-                  physics::Connectivity<3>{edges, m.tetrahedra}, params, 0.1);
+                  physics::Connectivity<3>{edges, reversed ? other : m.tetrahedra}, params, 0.1);
     INFO("3D step " << step);
-    CHECK(ra.carried == (step > 1 && step != 3));
+    CHECK(ra.lists_reused == (step > 0 && step != 4));
     CHECK(s3.x == t3.x);
     CHECK(s3.vz == t3.vz);
     if (step == 2) s3.mass[4] *= 0.5, t3.mass[4] *= 0.5;
   }
 }
 
-TEST_CASE("Lists that are new every step are never carried and give the bits of none", "[sim][physics]") {
-  // A new Connectivity::version every step (as the 3D mesh stage's flips give): no step can start
-  // from the last one's end, so none is carried, and the final passes skip the bound they would
-  // have taken for it. Nothing changes between steps, so one step whose lists do stay is carried.
-  Organism2 a(test::lattice(7, 6, 2.0), 1.0);
-  a.perturb(0.3, 17);
-  Organism2 b = a;
-  const Params params{.kd = 2, .kv = 0.5, .damping = 0.5};
-  Physics<2> renamed, plain;
-  for (int step = 0; step < 8; ++step) {
-    physics::Connectivity<2> versioned = a.connectivity();
-    // new lists every step but steps 5 and 6, whose lists are step 4's
-    versioned.version = static_cast<std::uint64_t>(100 + std::min(step, 4) + std::max(0, step - 6));
-    const physics::StepReport ra = renamed.step(a.bodies(), versioned, params, 0.1);
-    plain.step(b.bodies(), b.connectivity(), params, 0.1);
+TEST_CASE("Steps are velocity Verlet whose last closing half kick waits for the next step", "[sim][physics]") {
+  // Copy a steps on; copy b closes the pending half kick after every step (close()): the same
+  // positions to the bit after every step, and after a's own close() the same velocities too.
+  // Both against velocity Verlet written out here over the same sub-steps (the reports' count
+  // and length), with its closing half kick at the end of each step.
+  Organism2 a(test::lattice(8, 7, 2.0), 1.0);
+  a.perturb(0.4, 37);
+  a.fx.assign(a.mesh.size(), 0);
+  a.fy.assign(a.mesh.size(), 0);
+  for (int i = 0; i < a.mesh.size(); i += 4) a.fx[i] = -0.2, a.fy[i] = 0.3;
+  for (int i = 0; i < a.mesh.size(); i += 3) a.mass[i] = 0.6, a.radius[i] = 0.9;
+  Organism2 b = a, ref = a;
+  const Params params{.kd = 2, .kv = 0.5, .damping = 0.7};
+  Physics<2> pa, pb;
+  auto forces = [&](Organism2& o) {
+    std::array<std::vector<double>, 2> f{o.fx, o.fy};
+    Physics<2>::add_elastic_forces(o.bodies(), o.connectivity(), params, f);
+    return f;
+  };
+  double worst = 0, scale = 0;
+  for (int step = 0; step < 12; ++step) {
+    const physics::StepReport ra = pa.step(a.bodies(), a.connectivity(), params, 0.1);
+    CHECK(pa.pending());
+    const physics::StepReport rb = pb.step(b.bodies(), b.connectivity(), params, 0.1);
+    pb.close(b.bodies(), b.connectivity(), params);
+    CHECK_FALSE(pb.pending());
     INFO("step " << step);
-    CHECK(ra.carried == (step == 6));  // step 5 ends with the bound (its lists were step 4's)
+    REQUIRE(ra.substeps == rb.substeps);
     CHECK(a.mesh.x == b.mesh.x);
     CHECK(a.mesh.y == b.mesh.y);
-    CHECK(a.vx == b.vx);
-    CHECK(a.vy == b.vy);
+    // The reference: every sub-step v += h/2 F/m, x += h v, v = (v + h/2 F(x)/m) / (1 + h c).
+    const double h = ra.substep;
+    for (int s = 0; s < ra.substeps; ++s) {
+      auto f = forces(ref);
+      for (std::size_t i = 0; i < ref.mesh.x.size(); ++i) {
+        ref.vx[i] += 0.5 * h * f[0][i] / ref.mass[i];
+        ref.vy[i] += 0.5 * h * f[1][i] / ref.mass[i];
+        ref.mesh.x[i] += h * ref.vx[i];
+        ref.mesh.y[i] += h * ref.vy[i];
+      }
+      f = forces(ref);
+      for (std::size_t i = 0; i < ref.mesh.x.size(); ++i) {
+        ref.vx[i] = (ref.vx[i] + 0.5 * h * f[0][i] / ref.mass[i]) / (1 + h * params.damping);
+        ref.vy[i] = (ref.vy[i] + 0.5 * h * f[1][i] / ref.mass[i]) / (1 + h * params.damping);
+      }
+    }
+    for (std::size_t i = 0; i < ref.mesh.x.size(); ++i) {
+      worst = std::max({worst, std::abs(b.mesh.x[i] - ref.mesh.x[i]), std::abs(b.mesh.y[i] - ref.mesh.y[i]),
+                        std::abs(b.vx[i] - ref.vx[i]), std::abs(b.vy[i] - ref.vy[i])});
+      scale = std::max({scale, std::abs(ref.vx[i]), std::abs(ref.vy[i])});
+    }
   }
+  pa.close(a.bodies(), a.connectivity(), params);
+  CHECK(a.vx == b.vx);
+  CHECK(a.vy == b.vy);
+  INFO("largest difference from the written-out Verlet: " << worst << " (velocities up to " << scale << ")");
+  CHECK(scale > 0.05);  // the lattice did move
+  CHECK(worst < 1e-11);
+  // close() with nothing pending changes nothing; forget() drops the pending kick.
+  const std::vector<double> vx = a.vx;
+  pa.close(a.bodies(), a.connectivity(), params);
+  CHECK(a.vx == vx);
+  pa.step(a.bodies(), a.connectivity(), params, 0.1);
+  pa.forget();
+  CHECK_FALSE(pa.pending());
 }
 
 TEST_CASE("Preferred measures cached per simplex key give the bits of computing them afresh", "[sim][physics]") {
@@ -631,8 +680,11 @@ TEST_CASE("Preferred measures cached per simplex key give the bits of computing 
     physics::Connectivity<3> keyed{edges, list};
     keyed.simplex_keys = slot;
     cached.step({{x, y, z}, {vx, vy, vz}, mass, radius, {}}, keyed, params, 0.1);
+    cached.close({{x, y, z}, {vx, vy, vz}, mass, radius, {}}, keyed, params);  // fresh has no pending kick
     Physics<3> fresh;
-    fresh.step({{fx, fy, fz}, {fvx, fvy, fvz}, mass, radius, {}}, physics::Connectivity<3>{edges, list}, params, 0.1);
+    const physics::Bodies<3> fb{{fx, fy, fz}, {fvx, fvy, fvz}, mass, radius, {}};
+    fresh.step(fb, physics::Connectivity<3>{edges, list}, params, 0.1);
+    fresh.close(fb, physics::Connectivity<3>{edges, list}, params);
     CHECK(x == fx);
     CHECK(y == fy);
     CHECK(z == fz);

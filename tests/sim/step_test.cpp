@@ -496,12 +496,12 @@ TEST_CASE("A non-finite production rate stops the step in the proteins stage, na
   }
 }
 
-TEST_CASE("A settled organism's physics starts from the last step's forces, with the same bits", "[sim][step]") {
-  // Springs on, nothing grows or moves: after the first steps nothing changes between one
-  // physics stage and the next, so most steps reuse the forces the last one ended with. The
-  // same run with the connectivity rebuilt every step (a new adjacency version, no reuse) must
-  // end in the same state, bit for bit.
-  auto run_settled = [](bool rebuild_every_step, std::int64_t* carried) {
+TEST_CASE("A settled organism's physics reuses the last step's lists, with the same bits", "[sim][step]") {
+  // Springs on, nothing grows or moves: after the first steps the topology stays, so most
+  // physics stages reuse the per-incidence tables the last one built. The same run with the
+  // connectivity rebuilt every step (a new adjacency version, no reuse) must end in the same
+  // state, bit for bit.
+  auto run_settled = [](bool rebuild_every_step, std::int64_t* reused) {
     GenomeSpec g = test_genome();
     g.kernel = diffusion_only_kernel;
     Simulation sim(g, test_organism(), 2);
@@ -509,12 +509,12 @@ TEST_CASE("A settled organism's physics starts from the last step's forces, with
       if (rebuild_every_step) (void)sim.organism();  // mutable access: the connectivity is rebuilt
       REQUIRE(sim.step());
     }
-    *carried = sim.physics_carried();
+    *reused = sim.physics_lists_reused();
     return sim.state_hash();
   };
   std::int64_t reused = 0, rebuilt = 0;
   const std::uint64_t a = run_settled(false, &reused), b = run_settled(true, &rebuilt);
-  INFO("steps whose physics reused the last forces: " << reused << " of 40 (rebuilt every step: " << rebuilt << ")");
+  INFO("steps whose physics reused the last lists: " << reused << " of 40 (rebuilt every step: " << rebuilt << ")");
   CHECK(a == b);
   CHECK(rebuilt == 0);
   CHECK(reused >= 25);  // 30 measured: the first steps' Delaunay flips change the lists

@@ -120,6 +120,7 @@ TEST_CASE("Physics<3>: under damping the energy never increases", "[surface][phy
   const double initial = previous;
   for (int step = 0; step < 200; ++step) {
     physics.step(s.bodies(), s.connectivity(), p, 0.05);
+    physics.close(s.bodies(), s.connectivity(), p);  // velocities synchronous (the same path on)
     const double e = physics::Physics<3>::energy(s.bodies(), s.connectivity(), p).total();
     INFO("step " << step << ": " << previous << " -> " << e);
     REQUIRE(e <= previous * (1 + 1e-9) + 1e-12);

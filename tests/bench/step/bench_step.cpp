@@ -71,10 +71,10 @@ std::string fmt_ratio(double q) {
 }
 
 // What one measurement of one organism gives: the common figures, and the diffusion solver's
-// traffic, the share of steps whose physics was carried and the round's triad bandwidth.
+// traffic, the share of steps whose physics reused its lists and the round's triad bandwidth.
 struct Measurement : bench::Common {
   double diff_s = 0, diff_update_s = 0, diff_bytes = 0;
-  double carried = 0, bandwidth = 0;  // the triad GB/s of the measurement's round
+  double reused = 0, bandwidth = 0;  // the triad GB/s of the measurement's round
 };
 
 // One measurement of organism s: its steps for `budget` seconds and what they cost.
@@ -82,7 +82,7 @@ Measurement measure(bench::Sized& s, double budget, const char* name, int& failu
   Measurement m;
   const Simulation& sim = *s.sim;  // const reads: no connectivity rebuild
   const bench::Snapshot before = bench::snapshot(sim);
-  const int64_t carried0 = sim.physics_carried();
+  const int64_t reused0 = sim.physics_lists_reused();
   bench::fill(m, sim, before, bench::step_for(s, budget, name, failures));
   if (m.steps == 0) return m;
   // (cpu_ns: robust against other load on the machine with one thread; with more it also counts
@@ -91,7 +91,7 @@ Measurement measure(bench::Sized& s, double budget, const char* name, int& failu
   m.diff_s = diff1.seconds - before.diffusion.seconds;
   m.diff_update_s = diff1.update_seconds - before.diffusion.update_seconds;
   m.diff_bytes = diff1.bytes - before.diffusion.bytes;
-  m.carried = static_cast<double>(sim.physics_carried() - carried0) / static_cast<double>(m.steps);
+  m.reused = static_cast<double>(sim.physics_lists_reused() - reused0) / static_cast<double>(m.steps);
   return m;
 }
 
@@ -132,12 +132,12 @@ int main(int argc, char** argv) {
               "CPU time per cell-step (with one thread, robust against other load); B/cell: heap bytes the organism "
               "and its simulation hold per cell after the first step; diff: the diffusion solver's memory "
               "traffic (bytes counted per pass, see diffusion.h) per second, and as a fraction of the round's triad "
-              "bandwidth; it/solve: CG iterations per protein solve; carry: the fraction of steps whose physics started "
-              "from the forces the last one ended with (nothing changed between)\n",
+              "bandwidth; it/solve: CG iterations per protein solve; reuse: the fraction of steps whose physics "
+              "reused the last step's incidence tables (no topology change between)\n",
               threads, rounds);
   std::printf("%-28s %9s %7s %12s %19s %9s %9s %9s %8s %8s %8s %8s %8s %8s %8s %7s %6s %7s %7s %6s\n", "genome", "cells",
               "steps", "cell-steps/s", "range", "ns/cell", "cpu ns", "B/cell", "kernel%", "protein%", "growth%",
-              "action%", "physic%", "mesh%", "diffGB/s", "of bw", "triad", "it/solve", "substep", "carry");
+              "action%", "physic%", "mesh%", "diffGB/s", "of bw", "triad", "it/solve", "substep", "reuse");
   std::string json = "{\"bench\":\"step\",\"threads\":" + std::to_string(threads) + ",\"rounds\":" +
                      std::to_string(rounds) + ",\"bandwidth_gbps\":" + std::to_string(bw) + ",\"results\":[";
   // Segmentation, per round: the cells and ns per cell-step of every size.
@@ -203,7 +203,7 @@ int main(int argc, char** argv) {
                   c.name, static_cast<long long>(sizes[i].cells), static_cast<long long>(m.steps), m.rate, range.c_str(),
                   1e9 / m.rate, m.cpu_ns, bytes_per_cell[i], 100 * m.stage[0] / sum, 100 * m.stage[1] / sum,
                   100 * m.stage[2] / sum, 100 * m.stage[3] / sum, 100 * m.stage[4] / sum, 100 * m.stage[5] / sum,
-                  diff_gbps, 100 * diff_gbps / m.bandwidth, m.bandwidth, m.it_per_solve, m.substeps, 100 * m.carried);
+                  diff_gbps, 100 * diff_gbps / m.bandwidth, m.bandwidth, m.it_per_solve, m.substeps, 100 * m.reused);
       std::fflush(stdout);
       std::string rates;
       for (const Measurement& g : got[i]) append(rates, ",", std::to_string(g.rate));
@@ -214,11 +214,11 @@ int main(int argc, char** argv) {
                     "\"ns_per_cell_step\":%.4g,\"cpu_ns_per_cell_step\":%.4g,\"bytes_per_cell\":%.0f,\"stage_seconds\":{\"kernel\":%.4g,\"proteins\":%.4g,"
                     "\"growth\":%.4g,\"actions\":%.4g,\"physics\":%.4g,\"mesh\":%.4g},\"diffusion\":{\"solve_seconds\":%.4g,"
                     "\"update_seconds\":%.4g,\"bytes\":%.6g,\"gbps\":%.4g,\"fraction_of_bandwidth\":%.4g,"
-                    "\"iterations_per_solve\":%.3g},\"bandwidth_gbps\":%.4g,\"physics_substeps_per_step\":%.3g,\"physics_carried\":%.3g}",
+                    "\"iterations_per_solve\":%.3g},\"bandwidth_gbps\":%.4g,\"physics_substeps_per_step\":%.3g,\"physics_lists_reused\":%.3g}",
                     first ? "" : ",", c.name, static_cast<long long>(sizes[i].cells), m.final_cells,
                     static_cast<long long>(m.steps), m.rate, rates.c_str(), 1e9 / m.rate, m.cpu_ns, bytes_per_cell[i],
                     m.stage[0], m.stage[1], m.stage[2], m.stage[3], m.stage[4], m.stage[5], m.diff_s, m.diff_update_s,
-                    m.diff_bytes, diff_gbps, diff_gbps / m.bandwidth, m.it_per_solve, m.bandwidth, m.substeps, m.carried);
+                    m.diff_bytes, diff_gbps, diff_gbps / m.bandwidth, m.it_per_solve, m.bandwidth, m.substeps, m.reused);
       json += buf;
       first = false;
     }

@@ -40,7 +40,7 @@ struct Adjacency3 {
   std::vector<std::vector<std::int32_t>> chunk_neighbours_;  // per cell chunk, its rows (scratch)
   std::vector<int> chunk_max_valence_;
   std::vector<std::int32_t> upper_;                      // per cell, its first edge (scratch)
-  std::vector<std::int32_t> cursor_;                     // per cell, the next free place in cell_tets (scratch)
+  std::vector<std::int32_t> cursor_;                     // per cell, the next free place in cell_tets, then in its row (scratch)
   // The previous build, for reusing the neighbour rows of cells whose tetrahedra are unchanged
   // (a flip touches a few cells; the rows cost most of a build): its live cells, row starts and
   // per-chunk rows, and per cell whether any of its tetrahedra changed since.

@@ -66,6 +66,12 @@ void update_operator_2d(std::span<const double> x, std::span<const double> y,
 // triangles and the CSR are.
 void index_triangles_2d(std::span<const std::array<std::int32_t, 3>> triangles, const Operator& op,
                         std::vector<std::array<std::int32_t, 6>>& entries);
+// The same from each cell's incidence (as update_operator_2d on a runner takes it), in fixed
+// chunks of cells on `runner`: per cell its row's positions in a table, then each of its
+// triangles' two entries in its row from it (no search). The same entries.
+void index_triangles_2d(std::span<const std::array<std::int32_t, 3>> triangles,
+                        std::span<const std::int32_t> triangle_start, std::span<const std::int32_t> cell_triangles,
+                        const Operator& op, std::vector<std::array<std::int32_t, 6>>& entries, ChunkRunner* runner);
 
 // 3D: the P1 finite-element stiffness, w_ij = (1/6) Σ_tets l_kl cot θ_kl (θ_kl the dihedral
 // angle at the opposite edge kl), computed as −(a_i·a_j)/(9 vol) from the face area vectors;

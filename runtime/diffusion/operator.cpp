@@ -127,6 +127,33 @@ void index_triangles_2d(std::span<const std::array<std::int32_t, 3>> triangles, 
   }
 }
 
+void index_triangles_2d(std::span<const std::array<std::int32_t, 3>> triangles,
+                        std::span<const std::int32_t> triangle_start, std::span<const std::int32_t> cell_triangles,
+                        const Operator& op, std::vector<std::array<std::int32_t, 6>>& entries, ChunkRunner* runner) {
+  const std::size_t n = static_cast<std::size_t>(op.cells);
+  entries.resize(triangles.size());
+  for_chunks(runner, chunk_count(n), [&](std::size_t c) {
+    // at[j]: the position of column j in the current row (set for the row's columns, the only
+    // ones read; stale elsewhere).
+    thread_local std::vector<std::int32_t> position;
+    if (position.size() < n) position.resize(n);
+    std::int32_t* at = position.data();
+    const ChunkRange r = chunk_range(c, n);
+    for (std::size_t i = r.begin; i < r.end; ++i) {
+      for (std::int32_t e = op.row_start[i]; e < op.row_start[i + 1]; ++e) at[op.neighbour[static_cast<std::size_t>(e)]] = e;
+      // Cell i at corner a of triangle t: (t[a], t[a+1]) is the edge opposite corner a+2, its
+      // entry in row t[a] entries[t][2(a+2)]; (t[a], t[a+2]), opposite corner a+1, is the
+      // reverse of that edge's (i, j), entries[t][2(a+1) + 1].
+      for (std::int32_t q = triangle_start[i]; q < triangle_start[i + 1]; ++q) {
+        const auto item = static_cast<std::size_t>(cell_triangles[static_cast<std::size_t>(q)]);
+        const std::size_t t = item / 3, a = item % 3, next = (a + 1) % 3, last = (a + 2) % 3;
+        entries[t][2 * last] = at[triangles[t][next]];
+        entries[t][2 * next + 1] = at[triangles[t][last]];
+      }
+    }
+  });
+}
+
 namespace {
 
 // Triangle t's half-cotangent weight at each corner (the weight its opposite edge gets from

@@ -71,17 +71,19 @@ void Adjacency::build(const Complex& k) {
     max_valence = std::max(max_valence, static_cast<int>(scratch_.size()));
   }
   // Each edge (a, b) in both rows: rows are sorted by neighbour, and a's neighbours below a
-  // come before those above, so a row lists its edges in increasing edge order.
+  // come before those above, so a row lists its edges in increasing edge order. The edges are
+  // numbered in the order of the rows' entries to later cells; each row's entries to earlier
+  // cells then come in increasing order, its own, so a cursor per row places them (no search).
   cell_edges.resize(neighbour.size());
-  for (std::size_t e = 0; e < edges.size(); ++e) {
-    const auto [a, b] = edges[e];
-    const auto item = static_cast<std::int32_t>(2 * e);
-    std::int32_t j = row_start[static_cast<std::size_t>(a)];
-    while (neighbour[static_cast<std::size_t>(j)] != b) ++j;
-    cell_edges[static_cast<std::size_t>(j)] = item;
-    j = row_start[static_cast<std::size_t>(b)];
-    while (neighbour[static_cast<std::size_t>(j)] != a) ++j;
-    cell_edges[static_cast<std::size_t>(j)] = item + 1;
+  fill_.assign(row_start.begin(), row_start.end() - 1);
+  std::int32_t edge = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::int32_t e = row_start[i];
+    while (e < row_start[i + 1] && neighbour[static_cast<std::size_t>(e)] < static_cast<std::int32_t>(i)) ++e;
+    for (; e < row_start[i + 1]; ++e, ++edge) {
+      cell_edges[static_cast<std::size_t>(e)] = 2 * edge;
+      cell_edges[static_cast<std::size_t>(fill_[static_cast<std::size_t>(neighbour[static_cast<std::size_t>(e)])]++)] = 2 * edge + 1;
+    }
   }
   // Triangles per cell by a counting sort: increasing triangle order within each cell.
   triangle_start.assign(n + 1, 0);

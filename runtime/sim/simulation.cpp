@@ -72,7 +72,8 @@ void Simulation::rebuild_adjacency() {
   operator_.cells = static_cast<int>(n);
   operator_.row_start.assign(adj_.row_start.begin(), adj_.row_start.end());
   operator_.neighbour.assign(adj_.neighbour.begin(), adj_.neighbour.end());
-  diffusion::index_triangles_2d(adj_.triangles, operator_, triangle_entries_);
+  diffusion::index_triangles_2d(adj_.triangles, adj_.triangle_start, adj_.cell_triangles, operator_, triangle_entries_,
+                                pool_.get());
   boundary_slots_.clear();
   for (size_t i = 0; i < n; ++i)
     if (adj_.on_boundary[i]) boundary_slots_.push_back(adj_.live[i]);

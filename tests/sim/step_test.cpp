@@ -188,6 +188,13 @@ TEST_CASE("update_operator_2d from the cells' incidence on threads equals the se
   std::uniform_real_distribution<double> u(-0.12, 0.12);
   ReversedRunner backwards;
   ThreadPool pool(3);
+  // The entries from the incidence, on any runner, are those of the search.
+  for (ChunkRunner* runner : {static_cast<ChunkRunner*>(nullptr), static_cast<ChunkRunner*>(&backwards),
+                              static_cast<ChunkRunner*>(&pool)}) {
+    std::vector<std::array<std::int32_t, 6>> from_incidence;
+    diffusion::index_triangles_2d(m.triangles, start, items, built, from_incidence, runner);
+    CHECK(from_incidence == entries);
+  }
   int clamped_seen = 0;
   for (int round = 0; round < 3; ++round) {
     for (std::size_t i = 0; i < n; ++i) {  // large enough that some weights go negative

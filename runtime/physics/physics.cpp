@@ -396,7 +396,7 @@ void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>&
   for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
     const ChunkRange r = chunk_range(chunk, n);
     const std::int32_t* edge_start = incidence.edge_start.data();
-    const std::int32_t* other = edge_other_.data();
+    const std::int32_t* other = other_.data();
     const std::int32_t* simplex_start = incidence.simplex_start.data();
     const std::int32_t* corner_items = incidence.simplices.data();
     const double* radius = bodies.radius.data();
@@ -568,18 +568,20 @@ void Physics<Dim>::prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& c
   x_.resize(n * Dim);
   x_next_.resize(n * Dim);
   inv_sqrt_mass_.resize(n);
-  edge_other_.resize(inc.edges.size());
+  const bool given = connectivity.edge_others.size() == inc.edges.size();
+  const bool others = !given && !(same_lists && edge_other_.size() == inc.edges.size());
+  if (others) edge_other_.resize(inc.edges.size());
   face_.resize(inc.simplices.size());
   for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
     const ChunkRange r = chunk_range(chunk, n);
     for (std::size_t i = r.begin; i < r.end; ++i) {
       for (int k = 0; k < Dim; ++k) x_[i * Dim + k] = bodies.position[k][i];
       inv_sqrt_mass_[i] = 1 / std::sqrt(bodies.mass[i]);
-      if (same_lists) continue;
-      for (std::int32_t j = inc.edge_start[i]; j < inc.edge_start[i + 1]; ++j) {
+      for (std::int32_t j = inc.edge_start[i]; j < inc.edge_start[i + 1] && others; ++j) {
         const std::int32_t item = inc.edges[static_cast<std::size_t>(j)];
         edge_other_[static_cast<std::size_t>(j)] = connectivity.edges[static_cast<std::size_t>(item >> 1)][1 - (item & 1)];
       }
+      if (same_lists) continue;
       for (std::int32_t j = inc.simplex_start[i]; j < inc.simplex_start[i + 1]; ++j) {
         const auto corner = static_cast<std::size_t>(inc.simplices[static_cast<std::size_t>(j)]);
         const auto& t = connectivity.simplices[corner / (Dim + 1)];
@@ -593,6 +595,7 @@ void Physics<Dim>::prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& c
       }
     }
   });
+  other_ = given ? connectivity.edge_others : std::span<const std::int32_t>(edge_other_);
 }
 
 // λ_max(M⁻¹H) bounded from the last rows pass: the per-element row sums' max_i R_i / m_i, in 3D
@@ -616,7 +619,7 @@ StepReport Physics<Dim>::step(const Bodies<Dim>& bodies, const Connectivity<Dim>
   const std::size_t n = bodies.mass.size();
   StepReport report;
   report.lists_reused = connectivity.version != 0 && connectivity.version == last_version_ &&
-                        edge_other_.size() == inc_.edges.size() && x_.size() == n * Dim;
+                        face_.size() == inc_.simplices.size() && x_.size() == n * Dim;
   prepare(bodies, connectivity, report.lists_reused);
   last_version_ = connectivity.version;
   const Incidence inc = inc_;
@@ -665,7 +668,7 @@ template <int Dim>
 void Physics<Dim>::close(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params) {
   if (!(pending_ > 0)) return;
   const bool same = connectivity.version != 0 && connectivity.version == last_version_ &&
-                    edge_other_.size() == inc_.edges.size() && x_.size() == bodies.mass.size() * Dim;
+                    face_.size() == inc_.simplices.size() && x_.size() == bodies.mass.size() * Dim;
   prepare(bodies, connectivity, same);
   last_version_ = connectivity.version;
   // The forces as the next step's first pass computes them (its bound aside: the same bits),

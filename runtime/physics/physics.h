@@ -41,6 +41,9 @@ struct Connectivity {
   // slot). The preferred measures are then cached per key rather than per position in the list,
   // so a list that shifted (a flip elsewhere) still finds them. The same values either way.
   std::span<const std::int32_t> simplex_keys;
+  // Optional: per edge incidence (cell_edges' layout) the edge's other cell, as the sim's
+  // neighbour rows are (cell_edges holds the k-th neighbour's edge); else gathered from edges.
+  std::span<const std::int32_t> edge_others;
 };
 
 // Cell i's edges and simplex corners (see Connectivity's incidence fields).
@@ -164,6 +167,7 @@ class Physics {
   // per edge incidence (Incidence::edges) the other cell.
   std::vector<double> simplex_scale_, simplex_row_;
   std::vector<std::int32_t> edge_other_;
+  std::span<const std::int32_t> other_;  // Connectivity::edge_others, else edge_other_
   // Per simplex incidence (Incidence::simplices) the cells of the face opposite the corner: in
   // 3D (o, a, b), ordered so that the corner's volume gradient is (x_a − x_o) × (x_b − x_o) / 6;
   // in 2D (b, c, s), the next two corners counter-clockwise, the area gradient being

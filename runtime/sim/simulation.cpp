@@ -490,7 +490,7 @@ bool Simulation::stage_physics() {
   // per-incidence tables it built from them.
   physics::Connectivity<2> conn{adj_.edges,      adj_.triangles,     adj_.row_start,
                                 adj_.cell_edges, adj_.triangle_start, adj_.cell_triangles,
-                                adjacency_version_};
+                                adjacency_version_, {}, adj_.neighbour};
   physics::Params params;
   params.kd = genome_.spring;
   params.kv = genome_.volume;

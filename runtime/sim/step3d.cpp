@@ -91,7 +91,8 @@ bool Simulation::stage_physics_3d() {
   // (The connectivity's version: while no flip changes the tetrahedra, the per-incidence tables
   // are reused.)
   physics::Connectivity<3> conn{adj_.edges,  adj3_.tets, adj_.row_start, adj_.cell_edges,
-                                adj3_.tet_start, adj3_.cell_tets, adjacency3_version_, adj3_.tet_slot};
+                                adj3_.tet_start, adj3_.cell_tets, adjacency3_version_, adj3_.tet_slot,
+                                adj_.neighbour};
   physics::Params params;
   params.kd = genome_.spring;
   params.kv = genome_.volume;

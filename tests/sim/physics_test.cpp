@@ -586,6 +586,49 @@ TEST_CASE("A step whose lists are the last step's reuses its tables and gives th
   }
 }
 
+TEST_CASE("Edges' other cells given with the incidence give the bits of gathering them", "[sim][physics]") {
+  // As the step gives them: the incidence (each cell's edges in increasing order, 2·edge + side)
+  // and per incidence the edge's other cell (the sim's neighbour rows). A wrong other cell
+  // would move the copies apart.
+  Organism2 a(test::lattice(8, 7, 2.0), 1.0);
+  a.perturb(0.4, 41);
+  Organism2 b = a;
+  const std::size_t n = a.mesh.x.size();
+  std::vector<std::int32_t> edge_start(n + 1, 0), cell_edges, others, simplex_start(n + 1, 0), cell_simplices;
+  for (const auto& e : a.mesh.edges) ++edge_start[e[0] + 1], ++edge_start[e[1] + 1];
+  for (const auto& t : a.mesh.triangles)
+    for (std::int32_t v : t) ++simplex_start[v + 1];
+  for (std::size_t i = 0; i < n; ++i) edge_start[i + 1] += edge_start[i], simplex_start[i + 1] += simplex_start[i];
+  cell_edges.resize(edge_start[n]);
+  others.resize(edge_start[n]);
+  cell_simplices.resize(simplex_start[n]);
+  std::vector<std::int32_t> fill(edge_start.begin(), edge_start.end() - 1);
+  for (std::size_t e = 0; e < a.mesh.edges.size(); ++e)
+    for (int side = 0; side < 2; ++side) {
+      const std::int32_t at = fill[a.mesh.edges[e][side]]++;
+      cell_edges[at] = static_cast<std::int32_t>(2 * e + side);
+      others[at] = a.mesh.edges[e][1 - side];
+    }
+  fill.assign(simplex_start.begin(), simplex_start.end() - 1);
+  for (std::size_t t = 0; t < a.mesh.triangles.size(); ++t)
+    for (int v = 0; v < 3; ++v) cell_simplices[fill[a.mesh.triangles[t][v]]++] = static_cast<std::int32_t>(3 * t + v);
+  const Params params{.kd = 2, .kv = 0.5, .damping = 0.5};
+  Physics<2> given, gathered;
+  int moved = 0;
+  for (int step = 0; step < 6; ++step) {
+    physics::Connectivity<2> conn{a.mesh.edges, a.mesh.triangles, edge_start, cell_edges, simplex_start, cell_simplices};
+    conn.version = 5;
+    conn.edge_others = others;
+    given.step(a.bodies(), conn, params, 0.1);
+    gathered.step(b.bodies(), b.connectivity(), params, 0.1);
+    INFO("step " << step);
+    CHECK(a.mesh.x == b.mesh.x);
+    CHECK(a.vy == b.vy);
+    moved += a.vx[5] != 0;
+  }
+  CHECK(moved > 0);
+}
+
 TEST_CASE("Steps are velocity Verlet whose last closing half kick waits for the next step", "[sim][physics]") {
   // Copy a steps on; copy b closes the pending half kick after every step (close()): the same
   // positions to the bit after every step, and after a's own close() the same velocities too.

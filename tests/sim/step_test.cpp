@@ -70,6 +70,21 @@ TEST_CASE("Adjacency agrees with the complex: neighbours, boundary, edges and th
     adj.build(k);
     REQUIRE(adj.live == k.cells());
     REQUIRE(adj.triangles.size() == k.simplex_count());
+    // The triangles: the complex's, each once with its corners in the complex's order (so
+    // counter-clockwise), grouped by their smallest cell in increasing order.
+    std::vector<std::array<CellIndex, 3>> listed, stored;
+    std::int32_t last_smallest = -1;
+    for (const auto& t : adj.triangles) {
+      listed.push_back({adj.live[t[0]], adj.live[t[1]], adj.live[t[2]]});
+      const std::int32_t smallest = std::min({t[0], t[1], t[2]});
+      CHECK(smallest >= last_smallest);
+      last_smallest = smallest;
+    }
+    for (SimplexIndex s = 0; s < k.simplex_slots(); ++s)
+      if (k.simplex_alive(s)) stored.push_back({k.simplex(s)[0], k.simplex(s)[1], k.simplex(s)[2]});
+    std::sort(listed.begin(), listed.end());
+    std::sort(stored.begin(), stored.end());
+    CHECK(listed == stored);
     std::size_t boundary_edges = 0;
     for (std::size_t i = 0; i < adj.cells(); ++i) {
       const CellIndex c = adj.live[i];

@@ -13,7 +13,7 @@ struct Organism {
 
   Complex complex;
   // Per cell slot (dead slots hold stale values).
-  std::vector<double> velocity;  // dim per cell
+  std::vector<double> velocity;  // dim per cell; between steps half a kick short (physics::Physics::close())
   std::vector<double> mass, age;
   std::vector<int32_t> generation, tissue;
   std::vector<std::vector<double>> protein, state, gene;  // [k][slot]

@@ -71,10 +71,12 @@ void measure_physics(const Complex& k, const Adjacency& a, const Adjacency3& a3,
   params.damping = 0.5;
   physics::Bodies<3> bodies{{x, y, z}, {vx, vy, vz}, m, r, {}};
   physics::Connectivity<3> conn{a.edges, a3.tets, a.row_start, a.cell_edges, a3.tet_start, a3.cell_tets};
+  conn.edge_others = a.neighbour;  // as the step gives them
   int substeps = 0;
   std::vector<double> cpu;
   for (int rep = 0; rep <= repeats; ++rep) {
     reset();
+    phys.forget();  // from rest: no closing half kick pending from the last repeat
     const double c0 = cpu_now();
     const physics::StepReport report = phys.step(bodies, conn, params, 0.02);
     if (rep > 0) cpu.push_back(cpu_now() - c0);  // the first call sizes the scratch arrays

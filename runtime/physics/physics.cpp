@@ -571,6 +571,7 @@ void Physics<Dim>::prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& c
   const bool given = connectivity.edge_others.size() == inc.edges.size();
   const bool others = !given && !(same_lists && edge_other_.size() == inc.edges.size());
   if (others) edge_other_.resize(inc.edges.size());
+  if (given) edge_other_.clear();  // (not these lists': a later call without them gathers anew)
   face_.resize(inc.simplices.size());
   for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
     const ChunkRange r = chunk_range(chunk, n);

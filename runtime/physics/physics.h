@@ -100,9 +100,12 @@ double rest_volume(const std::array<double, 6>& edge_lengths);  // edges 01 02 0
 // the velocity after the last drift, half a kick short; close() takes the pending half kick
 // (one force evaluation), after which the velocity is synchronous with the positions and E + K
 // has only an O((hω)²) bounded error, never a drift (damping only removes kinetic energy).
-// Stepping on after close() gives the same bits as without it. A Physics object integrates one
-// set of bodies (the pending kick is theirs; forget() drops it) and keeps its scratch arrays
-// between calls.
+// Stepping on after close() gives the same bits as without it, when nothing changes between
+// (the forces, radii, masses and stiffnesses close() sees are those the step would). The kick
+// is one for every cell: velocities changed between steps (the sim's collision response, the
+// cells its mesh stage puts back at rest) take it too. A Physics object integrates one set of
+// bodies (the pending kick is theirs; forget() drops it) and keeps its scratch arrays between
+// calls.
 template <int Dim>
 class Physics {
  public:

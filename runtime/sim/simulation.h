@@ -106,7 +106,7 @@ class Simulation {
   int64_t physics_substeps() const { return physics_substeps_; }
   // Rebuilds of the step's compact connectivity (after divisions, deaths or mesh flips).
   int64_t connectivity_rebuilds() const { return static_cast<int64_t>(adjacency_version_ + adjacency3_version_); }
-  // 2D physics stages that started from the forces the last one ended with (nothing changed).
+  // Physics stages that reused the last one's per-incidence tables (no topology change between).
   int64_t physics_lists_reused() const { return physics_lists_reused_; }
   // Actions done and refused, summed over the steps. A division or death is refused when the
   // topology operation could not keep every invariant of the complex (the cell stays as it

@@ -259,6 +259,7 @@ TEST_CASE("3D: a perturbed tetrahedron relaxes to its rest lengths and volume", 
   Params params{.kd = 1, .kv = 1, .damping = 2};
   Physics<3> physics;
   for (int step = 0; step < 300; ++step) physics.step(bodies, conn, params, 0.25);
+  physics.close(bodies, conn, params);
   for (const auto& e : edges)
     CHECK(std::hypot(x[e[1]] - x[e[0]], y[e[1]] - y[e[0]], z[e[1]] - z[e[0]]) == Approx(2).epsilon(1e-6));
   CHECK(Physics<3>::energy(bodies, conn, params).total() < 1e-10);
@@ -613,7 +614,11 @@ TEST_CASE("Edges' other cells given with the incidence give the bits of gatherin
   for (std::size_t t = 0; t < a.mesh.triangles.size(); ++t)
     for (int v = 0; v < 3; ++v) cell_simplices[fill[a.mesh.triangles[t][v]]++] = static_cast<std::int32_t>(3 * t + v);
   const Params params{.kd = 2, .kv = 0.5, .damping = 0.5};
-  Physics<2> given, gathered;
+  Physics<2> given, gathered, wrong;
+  Organism2 c = a;  // given other cells that are wrong for one edge: they are read, so it parts
+  std::vector<std::int32_t> swapped = others;
+  swapped[0] = static_cast<std::int32_t>(n - 1);  // cell 0's first edge "to" the last cell
+  REQUIRE(swapped != others);
   int moved = 0;
   for (int step = 0; step < 6; ++step) {
     physics::Connectivity<2> conn{a.mesh.edges, a.mesh.triangles, edge_start, cell_edges, simplex_start, cell_simplices};
@@ -621,12 +626,15 @@ TEST_CASE("Edges' other cells given with the incidence give the bits of gatherin
     conn.edge_others = others;
     given.step(a.bodies(), conn, params, 0.1);
     gathered.step(b.bodies(), b.connectivity(), params, 0.1);
+    conn.edge_others = swapped;
+    wrong.step(c.bodies(), conn, params, 0.1);
     INFO("step " << step);
     CHECK(a.mesh.x == b.mesh.x);
     CHECK(a.vy == b.vy);
     moved += a.vx[5] != 0;
   }
   CHECK(moved > 0);
+  CHECK(c.mesh.x != a.mesh.x);
 }
 
 TEST_CASE("Steps are velocity Verlet whose last closing half kick waits for the next step", "[sim][physics]") {
@@ -687,13 +695,43 @@ TEST_CASE("Steps are velocity Verlet whose last closing half kick waits for the 
   INFO("largest difference from the written-out Verlet: " << worst << " (velocities up to " << scale << ")");
   CHECK(scale > 0.05);  // the lattice did move
   CHECK(worst < 1e-11);
-  // close() with nothing pending changes nothing; forget() drops the pending kick.
+  // close() with nothing pending changes nothing; after forget() a step is a fresh Physics's
+  // from the same state.
   const std::vector<double> vx = a.vx;
   pa.close(a.bodies(), a.connectivity(), params);
   CHECK(a.vx == vx);
   pa.step(a.bodies(), a.connectivity(), params, 0.1);
+  Organism2 f = a;
   pa.forget();
   CHECK_FALSE(pa.pending());
+  Physics<2> fresh;
+  pa.step(a.bodies(), a.connectivity(), params, 0.1);
+  fresh.step(f.bodies(), f.connectivity(), params, 0.1);
+  CHECK(a.mesh.x == f.mesh.x);
+  CHECK(a.vy == f.vy);
+}
+
+TEST_CASE("Closing after every step gives the bits of never closing, over many batches of sub-steps", "[sim][physics]") {
+  // Stiff enough for more sub-steps than one batch (kReestimateEvery): the pending kick is
+  // carried across batch boundaries within a step and across steps.
+  Organism2 a(test::lattice(6, 6, 2.0), 1.0);
+  a.perturb(0.3, 43);
+  Organism2 b = a;
+  const Params params{.kd = 1000, .kv = 300, .damping = 0.3};
+  Physics<2> pa, pb;
+  int most = 0;
+  for (int step = 0; step < 5; ++step) {
+    const physics::StepReport r = pa.step(a.bodies(), a.connectivity(), params, 0.2);
+    pb.step(b.bodies(), b.connectivity(), params, 0.2);
+    pb.close(b.bodies(), b.connectivity(), params);
+    most = std::max(most, r.substeps);
+    INFO("step " << step << ": " << r.substeps << " sub-steps");
+    CHECK(a.mesh.x == b.mesh.x);
+    CHECK(a.mesh.y == b.mesh.y);
+  }
+  pa.close(a.bodies(), a.connectivity(), params);
+  CHECK(a.vx == b.vx);
+  CHECK(most > 32);
 }
 
 TEST_CASE("Preferred measures cached per simplex key give the bits of computing them afresh", "[sim][physics]") {

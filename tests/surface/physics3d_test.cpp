@@ -39,6 +39,7 @@ physics::Params params() {
 void relax(State& s, double time, double dt = 0.25) {
   physics::Physics<3> physics;
   for (double t = 0; t < time; t += dt) physics.step(s.bodies(), s.connectivity(), params(), dt);
+  physics.close(s.bodies(), s.connectivity(), params());  // the velocities synchronous again
 }
 
 }  // namespace

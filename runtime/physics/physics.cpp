@@ -613,14 +613,21 @@ double Physics<Dim>::bound(const Bodies<Dim>& bodies) const {
   return lambda;
 }
 
+// Whether the lists are the last call's (Connectivity::version) and its per-incidence tables are
+// there for this many cells: prepare() may keep them.
+template <int Dim>
+bool Physics<Dim>::same_lists(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity) const {
+  return connectivity.version != 0 && connectivity.version == last_version_ && face_.size() == inc_.simplices.size() &&
+         x_.size() == bodies.mass.size() * Dim;
+}
+
 template <int Dim>
 StepReport Physics<Dim>::step(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
                               const Params& params, double dt) {
   constexpr int kReestimateEvery = 32;  // sub-steps between stiffness bounds
   const std::size_t n = bodies.mass.size();
   StepReport report;
-  report.lists_reused = connectivity.version != 0 && connectivity.version == last_version_ &&
-                        face_.size() == inc_.simplices.size() && x_.size() == n * Dim;
+  report.lists_reused = same_lists(bodies, connectivity);
   prepare(bodies, connectivity, report.lists_reused);
   last_version_ = connectivity.version;
   const Incidence inc = inc_;
@@ -668,9 +675,7 @@ StepReport Physics<Dim>::step(const Bodies<Dim>& bodies, const Connectivity<Dim>
 template <int Dim>
 void Physics<Dim>::close(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Params& params) {
   if (!(pending_ > 0)) return;
-  const bool same = connectivity.version != 0 && connectivity.version == last_version_ &&
-                    face_.size() == inc_.simplices.size() && x_.size() == bodies.mass.size() * Dim;
-  prepare(bodies, connectivity, same);
+  prepare(bodies, connectivity, same_lists(bodies, connectivity));
   last_version_ = connectivity.version;
   // The forces as the next step's first pass computes them (its bound aside: the same bits),
   // and the half kick as its light pass takes it.

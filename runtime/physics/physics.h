@@ -148,6 +148,7 @@ class Physics {
   void cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, const Incidence& incidence,
                  const Params& params, const CellUpdate& update);
   void open_pass(const Bodies<Dim>& bodies, double close, double damp, double open);
+  bool same_lists(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity) const;
   void prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, bool same_lists);
   double bound(const Bodies<Dim>& bodies) const;
 

@@ -22,6 +22,7 @@
 #include "sim/adjacency3d.h"  // --- 3D ---
 #include "sim/organism.h"
 #include "sim/thread_pool.h"
+#include "topology3d/topology3d.h"  // --- 3D ---
 
 namespace sds {
 
@@ -200,6 +201,7 @@ class Simulation {
   ActionCounts action_counts_;
   PositionRestores position_restores_;
   std::vector<CellIndex> restored_;  // the mesh stage's restored cells (cleared as it starts)
+  topo3d::TetScan tet_scan_;         // the 3D mesh stage's scan of the tetrahedra after physics
   void count_restores();             // sorts and dedups restored_, adds it to position_restores_
   DiffusionStats diffusion_stats_;
   int64_t physics_substeps_ = 0;

@@ -172,7 +172,17 @@ bool Simulation::stage_mesh_3d() {
         if (k.simplex_alive(SimplexIndex(s)) && !(k.signed_volume(SimplexIndex(s)) > 0)) bad.push_back(SimplexIndex(s));
     }
   };
-  find_inverted();
+  // The first look at the tetrahedra is also the quality stage's scan: when none is inverted
+  // (nearly every step) the positions and tetrahedra stay as they are until improve_quality,
+  // which then starts from this scan's poor tetrahedra instead of reading every one again.
+  topo3d::QualityOptions quality;
+  quality.runner = pool_.get();
+  quality.summary = false;  // the step only needs to know whether it flipped
+  quality.smooth_below_deg = 12;
+  quality.smooth_boundary = true;
+  topo3d::scan_tetrahedra(k, quality.min_dihedral_deg, pool_.get(), tet_scan_);
+  bad.assign(tet_scan_.inverted.begin(), tet_scan_.inverted.end());
+  const bool scanned = bad.empty();
   if (!bad.empty()) {
     Complex before_flips = k;
     topology_changed_ = true;
@@ -200,11 +210,7 @@ bool Simulation::stage_mesh_3d() {
   if (!bad.empty())
     return fail("mesh", "a tetrahedron is inverted (signed volume " + std::to_string(k.signed_volume(bad[0])) +
                             ") and mesh maintenance could not repair it", k.simplex(bad[0])[0]);
-  topo3d::QualityOptions quality;
-  quality.runner = pool_.get();
-  quality.summary = false;  // the step only needs to know whether it flipped
-  quality.smooth_below_deg = 12;
-  quality.smooth_boundary = true;
+  if (scanned) quality.scan = &tet_scan_;
   const topo3d::QualityStats q = topo3d::improve_quality(k, quality);
   if (q.flips > 0) topology_changed_ = true;
   return true;

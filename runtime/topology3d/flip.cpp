@@ -537,6 +537,42 @@ QualityStats measure_quality(const Complex& k, double threshold_deg) {
   return st;
 }
 
+void scan_tetrahedra(const Complex& k, double min_dihedral_deg, ChunkRunner* runner, TetScan& out) {
+  const double poor_dot = -std::cos(min_dihedral_deg * M_PI / 180);  // below: a poor tetrahedron
+  struct Chunk {
+    std::vector<SimplexIndex> inverted, poor;
+    double worst = 1;
+  };
+  thread_local std::vector<Chunk> chunks;
+  const std::size_t slots = k.simplex_slots(), count = chunk_count(slots);
+  if (chunks.size() < count) chunks.resize(count);
+  std::vector<Chunk>& parts = chunks;
+  for_chunks(runner, count, [&](std::size_t c) {
+    const ChunkRange r = chunk_range(c, slots);
+    Chunk& part = parts[c];
+    part.inverted.clear();
+    part.poor.clear();
+    double w = 1;
+    for (std::size_t s = r.begin; s < r.end; ++s) {
+      if (!k.simplex_alive(SimplexIndex(s))) continue;
+      if (!(k.signed_volume(SimplexIndex(s)) > 0)) part.inverted.push_back(SimplexIndex(s));
+      const double d = min_normal_dot(k, SimplexIndex(s));
+      w = std::min(w, d);
+      if (d < poor_dot) part.poor.push_back(SimplexIndex(s));
+    }
+    part.worst = w;
+  });
+  out.inverted.clear();
+  out.poor.clear();
+  out.worst = 1;
+  out.min_dihedral_deg = min_dihedral_deg;
+  for (std::size_t c = 0; c < count; ++c) {
+    out.inverted.insert(out.inverted.end(), parts[c].inverted.begin(), parts[c].inverted.end());
+    out.poor.insert(out.poor.end(), parts[c].poor.begin(), parts[c].poor.end());
+    out.worst = std::min(out.worst, parts[c].worst);
+  }
+}
+
 QualityStats improve_quality(Complex& k, const QualityOptions& o) {
   QualityStats st;
   Space space(k);  // for the flip passes (the smoothing after them moves cells)
@@ -551,32 +587,17 @@ QualityStats improve_quality(Complex& k, const QualityOptions& o) {
     detail::heavy_validate(k, "flip");
     ++st.flips;
   };
-  // The poor tetrahedra in slot order, scanned in fixed chunks of slots.
-  thread_local std::vector<std::vector<SimplexIndex>> chunk_poor;
-  thread_local std::vector<double> chunk_worst;
-  const std::size_t slots = k.simplex_slots(), chunks = chunk_count(slots);
-  if (chunk_poor.size() < chunks) chunk_poor.resize(chunks);
-  chunk_worst.assign(chunks, 1.0);
-  std::vector<std::vector<SimplexIndex>>& lists = chunk_poor;
-  std::vector<double>& worsts = chunk_worst;
-  for_chunks(o.runner, chunks, [&](std::size_t c) {
-    const ChunkRange r = chunk_range(c, slots);
-    std::vector<SimplexIndex>& list = lists[c];
-    list.clear();
-    double w = 1;
-    for (std::size_t s = r.begin; s < r.end; ++s) {
-      if (!k.simplex_alive(SimplexIndex(s))) continue;
-      const double d = min_normal_dot(k, SimplexIndex(s));
-      w = std::min(w, d);
-      if (d < poor_dot) list.push_back(SimplexIndex(s));
-    }
-    worsts[c] = w;
-  });
+  // The poor tetrahedra in slot order: the given scan's, or one of our own.
   poor.clear();
   double worst = 1;
-  for (std::size_t c = 0; c < chunks; ++c) {
-    poor.insert(poor.end(), lists[c].begin(), lists[c].end());
-    worst = std::min(worst, worsts[c]);
+  if (o.scan && o.scan->min_dihedral_deg == o.min_dihedral_deg) {
+    poor.assign(o.scan->poor.begin(), o.scan->poor.end());
+    worst = o.scan->worst;
+  } else {
+    thread_local TetScan own;
+    scan_tetrahedra(k, o.min_dihedral_deg, o.runner, own);
+    poor.swap(own.poor);
+    worst = own.worst;
   }
   int remaining = int(poor.size());
   thread_local std::vector<SimplexIndex> initial;

@@ -184,6 +184,17 @@ int repair_inverted(Complex& k, int max_passes = 3, ChunkRunner* runner = nullpt
 bool kill(Complex& k, CellIndex c);
 
 // --- quality maintenance ---
+// One scan of every tetrahedron: those not positively oriented (signed_volume not > 0, the spec's
+// §6 orientation) and those whose smallest dihedral angle is below min_dihedral_deg, each in slot
+// order, and the smallest face-normal dot of all (see improve_quality). In fixed chunks of slots
+// on `runner` (nullptr: inline): the same lists for any thread count.
+struct TetScan {
+  std::vector<SimplexIndex> inverted, poor;
+  double worst = 1;               // the smallest normal dot (-1: an inverted or degenerate one)
+  double min_dihedral_deg = 0;    // the threshold `poor` is for
+};
+void scan_tetrahedra(const Complex& k, double min_dihedral_deg, ChunkRunner* runner, TetScan& out);
+
 struct QualityOptions {
   double min_dihedral_deg = 18.0;  // tetrahedra below this are improved by flips
   int max_valence = 24;            // cells above this lose edges by 3-2 flips that keep quality
@@ -197,6 +208,10 @@ struct QualityOptions {
   // the flips could not improve are smoothed (smooth_cell, boundary cells along the surface).
   double smooth_below_deg = 0;
   bool smooth_boundary = false;
+  // The scan of k as it is now, for this min_dihedral_deg (scan_tetrahedra): improve_quality
+  // starts from its poor tetrahedra instead of scanning again (the same flips). Ignored when its
+  // threshold differs.
+  const TetScan* scan = nullptr;
 };
 struct QualityStats {
   int flips = 0;

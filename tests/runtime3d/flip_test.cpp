@@ -362,3 +362,96 @@ TEST_CASE("repair_inverted lets a cell pushed out through the surface join it", 
   CHECK(topo3d::on_boundary(k, 0));
   CHECK(k.simplex_count() == 7);
 }
+
+namespace {
+// Runs the chunks last to first: a scan must give the lists of running them in order.
+struct Backwards final : ChunkRunner {
+  void run(std::size_t chunks, const std::function<void(std::size_t)>& body) override {
+    for (std::size_t c = chunks; c-- > 0;) body(c);
+  }
+};
+}  // namespace
+
+TEST_CASE("scan_tetrahedra lists the inverted and the poor tetrahedra; improve_quality starts from it",
+          "[runtime3d][flip][quality]") {
+  // A sphere made worse by 2-3 flips (poor tetrahedra), large enough for several chunks of slots.
+  Complex k = mesh3d::sphere(3.0, 12000);
+  for (SimplexIndex s = 0; s < k.simplex_slots(); s += 7) {
+    if (!k.simplex_alive(s)) continue;
+    const Simplex t = k.simplex(s);
+    topo3d::flip23(k, t[0], t[1], t[2]);
+  }
+  REQUIRE_VALID(k);
+  REQUIRE(k.simplex_slots() > 2 * kChunkCells);
+  const double threshold = 18;
+  auto check_scan = [&](const Complex& c, const topo3d::TetScan& scan) {
+    // The scan compares normal dots, not angles: a tetrahedron within rounding of the threshold
+    // may fall either way. Every one clearly below is listed, none clearly above, in slot order.
+    std::vector<SimplexIndex> inverted, below, not_above;
+    double worst = 180;
+    for (SimplexIndex s = 0; s < c.simplex_slots(); ++s) {
+      if (!c.simplex_alive(s)) continue;
+      if (!(c.signed_volume(s) > 0)) inverted.push_back(s);
+      const double angle = topo3d::min_dihedral(c, s) * 180 / M_PI;
+      worst = std::min(worst, angle);
+      if (angle < threshold - 1e-9) below.push_back(s);
+      if (angle < threshold + 1e-9) not_above.push_back(s);
+    }
+    CHECK(scan.inverted == inverted);
+    CHECK(std::is_sorted(scan.poor.begin(), scan.poor.end()));
+    CHECK(std::includes(scan.poor.begin(), scan.poor.end(), below.begin(), below.end()));
+    CHECK(std::includes(not_above.begin(), not_above.end(), scan.poor.begin(), scan.poor.end()));
+    CHECK(std::abs((M_PI - std::acos(std::clamp(scan.worst, -1.0, 1.0))) * 180 / M_PI - worst) < 1e-6);
+    CHECK(scan.min_dihedral_deg == threshold);
+  };
+  topo3d::TetScan scan, backwards;
+  topo3d::scan_tetrahedra(k, threshold, nullptr, scan);
+  CHECK(scan.inverted.empty());
+  CHECK(scan.poor.size() > 20);
+  check_scan(k, scan);
+  Backwards runner;
+  topo3d::scan_tetrahedra(k, threshold, &runner, backwards);
+  CHECK(backwards.poor == scan.poor);
+  CHECK(backwards.worst == scan.worst);
+
+  // improve_quality from the scan: the flips of its own scan. From a scan that lists no poor
+  // tetrahedron: only the valence flips (the scan is what it reads). From a scan made for
+  // another threshold: its own scan again.
+  auto improved = [&](const topo3d::TetScan* given, int& flips) {
+    Complex c = k;
+    topo3d::QualityOptions o;
+    o.min_dihedral_deg = threshold;
+    o.scan = given;
+    flips = topo3d::improve_quality(c, o).flips;
+    REQUIRE_VALID(c);
+    return tet_set(c);
+  };
+  int own = 0, from_scan = 0, from_empty = 0, from_other = 0;
+  const auto reference = improved(nullptr, own);
+  CHECK(own > 20);
+  CHECK(improved(&scan, from_scan) == reference);
+  CHECK(from_scan == own);
+  topo3d::TetScan empty = scan;
+  empty.poor.clear();
+  CHECK(improved(&empty, from_empty) != reference);
+  CHECK(from_empty < own);
+  topo3d::TetScan other = empty;
+  other.min_dihedral_deg = 25;
+  CHECK(improved(&other, from_other) == reference);
+  CHECK(from_other == own);
+
+  // Cells pushed through their neighbours: the inverted ones are listed, in slot order.
+  Complex pushed = k;
+  int moved = 0;
+  for (CellIndex c = 0; c < pushed.cell_slots() && moved < 5; c += 997) {
+    if (!pushed.alive(c) || pushed.neighbours(c).empty()) continue;
+    const CellIndex n = pushed.neighbours(c)[0];
+    pushed.pos3(c) = pushed.pos3(c) + 2.5 * (pushed.pos3(n) - pushed.pos3(c));
+    ++moved;
+  }
+  topo3d::TetScan after;
+  topo3d::scan_tetrahedra(pushed, threshold, nullptr, after);
+  CHECK(after.inverted.size() >= 5);
+  CHECK(after.worst == -1);
+  check_scan(pushed, after);
+}

@@ -562,6 +562,24 @@ bool Simulation::stage_mesh() {
       if (is_bad(s)) bad.push_back(static_cast<SimplexIndex>(s));
     return bad;
   };
+  // Then, on the valid complex (runtime/topology maintain()): flat triangles, movement by edge
+  // exchange for the cells with an active force this step, valence bounds, and Delaunay flips
+  // with hysteresis on the edges of moving cells. Every flip makes positive triangles only.
+  // Its pass over the triangles is also the check for inverted ones: it stops before changing
+  // anything if there are some (nearly never), which are repaired here first, then it runs again.
+  const size_t move_slots = std::min(move_[0].size(), move_[1].size());
+  auto maintain = [&] {
+    return topo2d::maintain(k, move_[0].data(), move_[1].data(), move_slots, {}, pool_.get(),
+                            boundary_current_ ? &boundary_slots_ : nullptr, /*count_folds=*/false,
+                            /*stop_if_inverted=*/true);
+  };
+  auto flipped = [](const topo2d::MaintenanceReport& m) {
+    return m.inverted_flips + m.move_flips + m.flat_flips + m.valence_flips + m.delaunay_flips > 0;
+  };
+  if (const topo2d::MaintenanceReport first = maintain(); !first.stopped) {
+    if (flipped(first)) topology_changed_ = true;
+    return true;
+  }
   std::vector<SimplexIndex> bad = inverted();
   if (!bad.empty()) {
     // Edge exchange first; if it cannot repair every inverted triangle, the flips are undone
@@ -591,16 +609,7 @@ bool Simulation::stage_mesh() {
   if (!bad.empty())
     return fail("mesh", "a simplex is inverted (signed measure " + std::to_string(k.signed_volume(bad[0])) +
                             ") and mesh maintenance could not repair it", k.simplex(bad[0])[0]);
-  // Then, on the valid complex (runtime/topology maintain()): flat triangles, movement by edge
-  // exchange for the cells with an active force this step, valence bounds, and Delaunay flips
-  // with hysteresis on the edges of moving cells. Every flip makes positive triangles only.
-  const size_t move_slots = std::min(move_[0].size(), move_[1].size());
-  const topo2d::MaintenanceReport maintenance = topo2d::maintain(
-      k, move_[0].data(), move_[1].data(), move_slots, {}, pool_.get(), boundary_current_ ? &boundary_slots_ : nullptr,
-      /*count_folds=*/false);
-  if (maintenance.inverted_flips + maintenance.move_flips + maintenance.flat_flips + maintenance.valence_flips +
-          maintenance.delaunay_flips > 0)
-    topology_changed_ = true;
+  if (flipped(maintain())) topology_changed_ = true;  // (no inverted triangle now: it does not stop)
   return true;
 }
 

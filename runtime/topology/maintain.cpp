@@ -297,6 +297,7 @@ struct FoldScratch {
     std::vector<Edge> work;  // its first `queued` (the vector only grows: room for three per slot)
     std::size_t queued = 0;
     std::vector<SimplexIndex> bad, flat;
+    bool not_positive = false;  // a triangle whose signed area (half the cross product) is not > 0
   };
   std::vector<Chunk> chunks;
 };
@@ -502,7 +503,7 @@ int repair_inverted(Complex& k) {
 
 MaintenanceReport maintain(Complex& k, const double* move_x, const double* move_y, std::size_t move_slots,
                            const ValenceBounds& bounds, ChunkRunner* runner,
-                           const std::vector<CellIndex>* boundary_cells, bool count_folds) {
+                           const std::vector<CellIndex>* boundary_cells, bool count_folds, bool stop_if_inverted) {
   MaintenanceReport r;
   std::vector<Edge> work;
   std::vector<SimplexIndex> bad, flat;
@@ -535,6 +536,7 @@ MaintenanceReport maintain(Complex& k, const double* move_x, const double* move_
   for_chunks(runner, triangle_chunks, [&](std::size_t chunk) {
     FoldScratch::Chunk& out = fw.chunks[chunk];
     out.bad.clear(), out.flat.clear();
+    out.not_positive = false;
     const ChunkRange range = chunk_range(chunk, slots);
     // The obtuse tests are data-dependent: each edge is written and kept or not without a
     // branch (a cursor over room for three per triangle).
@@ -548,6 +550,8 @@ MaintenanceReport maintain(Complex& k, const double* move_x, const double* move_
       const Eigen::Vector2d a = k.pos2(t[0]), b = k.pos2(t[1]), c = k.pos2(t[2]);
       const Eigen::Vector2d u = b - a, v = c - a, w = c - b;
       const double cr = cross(u, v);
+      // Complex::signed_volume is 0.5 cr, which is 0 for the smallest positive cr: that too.
+      out.not_positive |= !(0.5 * cr > 0);
       if (!(cr > 0)) {
         out.bad.push_back(s);
         continue;
@@ -562,6 +566,12 @@ MaintenanceReport maintain(Complex& k, const double* move_x, const double* move_
     }
     out.queued = kept;
   });
+  if (stop_if_inverted)
+    for (std::size_t chunk = 0; chunk < triangle_chunks; ++chunk)
+      if (fw.chunks[chunk].not_positive) {
+        r.stopped = true;
+        return r;
+      }
   for (std::size_t chunk = 0; chunk < triangle_chunks; ++chunk) {
     const FoldScratch::Chunk& out = fw.chunks[chunk];
     work.insert(work.end(), out.work.begin(), out.work.begin() + static_cast<std::ptrdiff_t>(out.queued));

@@ -153,6 +153,7 @@ struct MaintenanceReport {
   std::size_t inverted_left = 0;  // inverted triangles flips could not repair
   int fold_moves = 0;             // folded boundary cells moved by unfold()
   std::size_t folds_left = 0;     // local fold crossings left at the end (local_fold_crossings)
+  bool stopped = false;           // stop_if_inverted, and a triangle was not positive: nothing done
 };
 // In order: (1) inverted triangles (physics turned them over) get the valid flip of one of
 // their edges whose triangles are best shaped, valence bounds notwithstanding (validity comes
@@ -169,11 +170,14 @@ struct MaintenanceReport {
 // cells in increasing slot order, when the caller knows them (flips never change which cells
 // are on the boundary; divisions and deaths do) — it saves the pass over every cell's star
 // that finds them; the result is the same. `count_folds` false leaves folds_left at 0 (the
-// count is a diagnostic: a serial pass over the boundary).
+// count is a diagnostic: a serial pass over the boundary). `stop_if_inverted`: when some
+// triangle's signed area (Complex::signed_volume) is not positive, return after the pass over
+// the triangles with `stopped` set and the complex as it was — for a caller that repairs those
+// itself first (then calls again): the pass is then also its check for inverted triangles.
 MaintenanceReport maintain(Complex& k, const double* move_x = nullptr, const double* move_y = nullptr,
                            std::size_t move_slots = 0, const ValenceBounds& bounds = {},
                            ChunkRunner* runner = nullptr, const std::vector<CellIndex>* boundary_cells = nullptr,
-                           bool count_folds = true);
+                           bool count_folds = true, bool stop_if_inverted = false);
 
 // Geometric tolerance used by every operation: a new triangle must have area at least
 // kMinRelativeArea times its longest edge squared.

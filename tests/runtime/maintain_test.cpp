@@ -233,6 +233,54 @@ TEST_CASE("maintain repairs inverted triangles by edge exchange", "[runtime][mai
   require_valid(k);
 }
 
+TEST_CASE("maintain with stop_if_inverted: stops, the complex untouched, only when a triangle is not positive",
+          "[runtime][maintain]") {
+  auto snapshot = [](const Complex& k) {
+    std::vector<double> out;
+    for (SimplexIndex s = 0; s < k.simplex_slots(); ++s) {
+      out.push_back(k.simplex_alive(s) ? 1.0 : 0.0);
+      if (k.simplex_alive(s))
+        for (int j = 0; j < 3; ++j) {
+          const CellIndex c = k.simplex(s)[static_cast<std::size_t>(j)];
+          out.insert(out.end(), {double(c), k.pos2(c).x(), k.pos2(c).y()});
+        }
+    }
+    return out;
+  };
+  // A jittered disk with flips to do (Delaunay, flat): without an inverted triangle the flag
+  // changes nothing.
+  Complex valid = mesh::disk(12, 2000);
+  SplitMix64 rng(7);
+  for (CellIndex c : valid.cells())
+    if (!valid.on_boundary(c)) valid.pos2(c) += Eigen::Vector2d(rng.uniform(-0.08, 0.08), rng.uniform(-0.08, 0.08));
+  REQUIRE(valid.validate().empty());
+  Complex plain = valid;
+  const t2::MaintenanceReport a = t2::maintain(plain);
+  const t2::MaintenanceReport b = t2::maintain(valid, nullptr, nullptr, 0, {}, nullptr, nullptr, true, true);
+  CHECK(!b.stopped);
+  CHECK(a.delaunay_flips + a.flat_flips > 0);
+  CHECK(b.delaunay_flips == a.delaunay_flips);
+  CHECK(b.flat_flips == a.flat_flips);
+  CHECK(snapshot(valid) == snapshot(plain));
+
+  // One triangle turned over: it stops with the complex as it was; without the flag it repairs.
+  Complex k = hex_patch(6);
+  CellIndex c = nearest(k, Eigen::Vector2d(4.5, 2.6));
+  CellIndex p, q;
+  REQUIRE(sector(k, c, Eigen::Vector2d(1, 0), p, q));
+  const Eigen::Vector2d mid = 0.5 * (k.pos2(p) + k.pos2(q));
+  k.pos2(c) = mid + 0.05 * (mid - k.pos2(c)).normalized();
+  const std::vector<double> before = snapshot(k);
+  const t2::MaintenanceReport stopped = t2::maintain(k, nullptr, nullptr, 0, {}, nullptr, nullptr, true, true);
+  CHECK(stopped.stopped);
+  CHECK(stopped.inverted_flips + stopped.delaunay_flips + stopped.flat_flips + stopped.valence_flips == 0);
+  CHECK(snapshot(k) == before);
+  const t2::MaintenanceReport repaired = t2::maintain(k);
+  CHECK(!repaired.stopped);
+  CHECK(repaired.inverted_flips >= 1);
+  require_valid(k);
+}
+
 TEST_CASE("maintain: cost of one pass on a 10^5-cell embryo", "[.][bench][maintain]") {
   Complex k = mesh::disk(100, 100000);
   t2::maintain(k);

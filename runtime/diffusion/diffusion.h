@@ -89,14 +89,21 @@ Operator build_operator_3d(std::span<const double> x, std::span<const double> y,
 // tetrahedron its six weights and quarter volume into `scratch`, then per cell its row and
 // measure summed over its tetrahedra in increasing order, so w_ij and w_ji are the same sum
 // and the result is bit-identical for any thread count. No allocation once warm.
+// `offsets` (optional, Adjacency3::tet_offsets): per incidence, where in the cell's row its
+// tetrahedron's other three corners are (in increasing corner order), so that the row pass
+// adds each term at its place without looking the column up (the same bits; on the 10^5 sphere,
+// in one process, 34.8 -> 26.5 ms with 1 thread, 26.5 -> 20.3 ms with 2); used when it has
+// cell_tets' size.
 struct OperatorScratch3 {
   std::vector<std::array<double, 7>> tet;  // six pair weights (01 02 03 12 13 23), vol/4 (0: degenerate)
   std::vector<std::array<int, 3>> counts;  // per chunk: degenerate tetrahedra, clamped row entries, V_i <= 0
 };
+using RowOffsets = std::array<std::uint8_t, 4>;  // three places in a row (the fourth is padding)
 void update_operator_3d(std::span<const double> x, std::span<const double> y, std::span<const double> z,
                         std::span<const std::array<std::int32_t, 4>> tetrahedra,
                         std::span<const std::int32_t> tet_start, std::span<const std::int32_t> cell_tets,
-                        Operator& op, OperatorScratch3& scratch, ChunkRunner* runner = nullptr);
+                        Operator& op, OperatorScratch3& scratch, ChunkRunner* runner = nullptr,
+                        std::span<const RowOffsets> offsets = {});
 
 struct Protein {
   double diffusion = 0;  // D_P, length²/time, >= 0

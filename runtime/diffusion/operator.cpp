@@ -346,8 +346,10 @@ constexpr int kPairs[4][3] = {{0, 1, 2}, {0, 3, 4}, {1, 3, 5}, {2, 4, 5}};
 void update_operator_3d(std::span<const double> x, std::span<const double> y, std::span<const double> z,
                         std::span<const std::array<std::int32_t, 4>> tetrahedra,
                         std::span<const std::int32_t> tet_start, std::span<const std::int32_t> cell_tets,
-                        Operator& op, OperatorScratch3& scratch, ChunkRunner* runner) {
+                        Operator& op, OperatorScratch3& scratch, ChunkRunner* runner,
+                        std::span<const RowOffsets> offsets) {
   const std::size_t n = static_cast<std::size_t>(op.cells);
+  const bool placed = offsets.size() == cell_tets.size() && !cell_tets.empty();
   const std::size_t cell_chunks = simplex_pass(op, tetrahedra.size(), scratch.tet, scratch.counts, runner,
                                                [&](std::size_t t, std::array<double, 7>& out) {
                                                  return tet_weights(x, y, z, tetrahedra[t], out);
@@ -355,10 +357,10 @@ void update_operator_3d(std::span<const double> x, std::span<const double> y, st
   // Row i: the weight of (i, j) is the sum over the tetrahedra holding both, in increasing
   // order — the same terms in the same order as row j's (j, i).
   for_chunks(runner, cell_chunks, [&](std::size_t c) {
-    // at[j]: the position of column j in the current row (set for the row's columns, the
-    // only ones read; stale elsewhere).
+    // (Without offsets) at[j]: the position of column j in the current row (set for the row's
+    // columns, the only ones read; stale elsewhere).
     thread_local std::vector<std::int32_t> position;
-    if (position.size() < n) position.resize(n);
+    if (!placed && position.size() < n) position.resize(n);
     std::int32_t* at = position.data();
     const ChunkRange r = chunk_range(c, n);
     int clamped = 0, nonpositive = 0;
@@ -368,19 +370,30 @@ void update_operator_3d(std::span<const double> x, std::span<const double> y, st
       double* w = op.weight.data() + row;
       const std::int32_t len = row_end - row;
       std::fill(w, w + len, 0.0);
-      for (std::int32_t e = 0; e < len; ++e) at[cols[e]] = e;
       double volume = 0;
-      for (std::int32_t e = tet_start[i]; e < tet_start[i + 1]; ++e) {
-        const std::int32_t item = cell_tets[static_cast<std::size_t>(e)];
-        const std::size_t t = static_cast<std::size_t>(item / 4);
-        const int me = item % 4;
-        const std::array<double, 7>& g = scratch.tet[t];
-        volume += g[6];
-        // The other corners in increasing order, from a table: no branch on the corner (which
-        // is as good as random; measured in one process, 38 -> 33 ms on the 10^5 sphere).
-        for (int q = 0; q < 3; ++q) {
-          const std::int32_t j = tetrahedra[t][static_cast<std::size_t>(kOthers[me][q])];
-          w[at[j]] += g[static_cast<std::size_t>(kPairs[me][q])];
+      if (placed) {
+        for (std::int32_t e = tet_start[i]; e < tet_start[i + 1]; ++e) {
+          const std::int32_t item = cell_tets[static_cast<std::size_t>(e)];
+          const std::array<double, 7>& g = scratch.tet[static_cast<std::size_t>(item / 4)];
+          const RowOffsets& place = offsets[static_cast<std::size_t>(e)];
+          const int me = item % 4;
+          volume += g[6];
+          for (int q = 0; q < 3; ++q) w[place[static_cast<std::size_t>(q)]] += g[static_cast<std::size_t>(kPairs[me][q])];
+        }
+      } else {
+        for (std::int32_t e = 0; e < len; ++e) at[cols[e]] = e;
+        for (std::int32_t e = tet_start[i]; e < tet_start[i + 1]; ++e) {
+          const std::int32_t item = cell_tets[static_cast<std::size_t>(e)];
+          const std::size_t t = static_cast<std::size_t>(item / 4);
+          const int me = item % 4;
+          const std::array<double, 7>& g = scratch.tet[t];
+          volume += g[6];
+          // The other corners in increasing order, from a table: no branch on the corner (which
+          // is as good as random; measured in one process, 38 -> 33 ms on the 10^5 sphere).
+          for (int q = 0; q < 3; ++q) {
+            const std::int32_t j = tetrahedra[t][static_cast<std::size_t>(kOthers[me][q])];
+            w[at[j]] += g[static_cast<std::size_t>(kPairs[me][q])];
+          }
         }
       }
       op.volume[i] = volume;

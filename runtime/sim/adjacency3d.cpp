@@ -7,6 +7,8 @@ namespace sds {
 
 namespace {
 std::atomic<std::uint64_t> build_generation{0};
+// Per corner of a tetrahedron the other three, increasing.
+constexpr int kOthers[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
 }  // namespace
 
 // Marks in changed_ the corners (compact) of every tetrahedron that differs between the complex
@@ -82,6 +84,7 @@ void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
   // Incidence: cell i's tetrahedra as 4·tet + corner in increasing tet, by a counting sort of
   // the tetrahedra's corners: counts, their prefix sums, then one pass over tets in order, so
   // every cell's list comes out increasing (no per-cell gather from the complex, no sort).
+  prev_tet_start_.swap(tet_start);  // (read below where a cell's places are reused)
   tet_start.assign(n + 1, 0);
   for (const auto& t : tets)
     for (std::int32_t v : t) ++tet_start[static_cast<std::size_t>(v) + 1];
@@ -110,10 +113,25 @@ void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
   // Duplicates are told by a per-thread stamp per cell: this build's generation (unique over
   // every build of every Adjacency3, in the high 32 bits) and the cell.
   const std::uint64_t generation = (++build_generation) << 32;
+  // With the rows, per incidence the places in the cell's row of its tetrahedron's other three
+  // corners: a reused row's are the previous build's (the same row, and the cell's tetrahedra in
+  // the same order: their compact numbers keep their order), a recomputed row's looked up in it.
+  // None after a build on other live cells (a division or death: nothing to reuse, and a step
+  // with divisions is often followed by more; the operator then looks the columns up itself, at
+  // about the cost of finding them here), nor when a row is longer than a byte can index.
+  prev_tet_offsets_.swap(tet_offsets);
+  if (reuse) tet_offsets.resize(cell_tets.size());
+  else tet_offsets.clear();
+  const bool offsets_from_prev = reuse && prev_tet_start_.size() == n + 1 &&
+                                 prev_tet_offsets_.size() == static_cast<std::size_t>(prev_tet_start_[n]);
+  std::atomic<bool> too_long{false};
   for_chunks(runner, chunks, [&](std::size_t chunk) {
     thread_local std::vector<std::uint64_t> marks;
     if (marks.size() < n) marks.resize(n, 0);
     std::uint64_t* mark = marks.data();
+    thread_local std::vector<std::int32_t> places;  // the place of column j in the current row
+    if (places.size() < n) places.resize(n);
+    std::int32_t* place = places.data();
     const ChunkRange r = chunk_range(chunk, n);
     std::vector<std::int32_t>& out = chunk_neighbours_[chunk];
     out.clear();
@@ -145,6 +163,23 @@ void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
           out[y] = v;
         }
       }
+      if (reuse && !changed_[i] && offsets_from_prev) {
+        std::copy_n(prev_tet_offsets_.begin() + prev_tet_start_[i], tet_start[i + 1] - tet_start[i],
+                    tet_offsets.begin() + tet_start[i]);
+      } else if (reuse && out.size() - first <= 256) {
+        for (std::size_t x = first; x < out.size(); ++x) place[out[x]] = static_cast<std::int32_t>(x - first);
+        for (std::int32_t e = tet_start[i]; e < tet_start[i + 1]; ++e) {
+          const std::int32_t item = cell_tets[static_cast<std::size_t>(e)];
+          const auto& t = tets[static_cast<std::size_t>(item / 4)];
+          const int me = item % 4;
+          std::array<std::uint8_t, 4>& at = tet_offsets[static_cast<std::size_t>(e)];
+          for (int q = 0; q < 3; ++q)
+            at[static_cast<std::size_t>(q)] = static_cast<std::uint8_t>(place[t[static_cast<std::size_t>(kOthers[me][q])]]);
+          at[3] = 0;
+        }
+      } else if (reuse) {
+        too_long.store(true, std::memory_order_relaxed);
+      }
       const auto valence = static_cast<std::int32_t>(out.size() - first);
       max_valence = std::max(max_valence, static_cast<int>(valence));
       a.row_start[i + 1] = valence;
@@ -154,6 +189,7 @@ void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
     }
     chunk_max_valence_[chunk] = max_valence;
   });
+  if (too_long.load()) tet_offsets.clear();
   a.max_valence = 0;
   for (int v : chunk_max_valence_) a.max_valence = std::max(a.max_valence, v);
   for (std::size_t i = 0; i < n; ++i) {

@@ -23,6 +23,13 @@ struct Adjacency3 {
   std::vector<std::int32_t> tet_slot;              // each one's simplex slot in the complex
   // Cell i's tetrahedra in increasing order as 4·tet + corner (physics' gathered force pass).
   std::vector<std::int32_t> tet_start, cell_tets;
+  // Per entry of cell_tets (cell i, tetrahedron t): the places in i's neighbour row (from
+  // row_start[i]) of t's other three corners, in increasing corner order (the fourth byte 0), for
+  // the diffusion operator's row pass. Only from a build on the last build's live cells (flips:
+  // each cell whose tetrahedra did not change takes the last build's, the others look theirs
+  // up); empty after any other build (the first, a division or death) or when a row is longer
+  // than a byte can index.
+  std::vector<std::array<std::uint8_t, 4>> tet_offsets;
 
   // Rebuilds common (live, compact_of, row_start, neighbour, edges, cell_edges, on_boundary,
   // max_valence; the 2D-only triangles/opposite/boundary_edges emptied) and this from a 3D complex.
@@ -49,6 +56,8 @@ struct Adjacency3 {
   std::vector<std::int32_t> prev_row_start_;
   std::vector<std::vector<std::int32_t>> prev_chunk_neighbours_;
   std::vector<std::uint8_t> changed_;
+  std::vector<std::int32_t> prev_tet_start_;                     // its tet_start
+  std::vector<std::array<std::uint8_t, 4>> prev_tet_offsets_;     // its tet_offsets
   void mark_changed_cells(const Complex& k, const Adjacency& a);
 };
 

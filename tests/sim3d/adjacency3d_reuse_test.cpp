@@ -31,6 +31,27 @@ void require_same(const Adjacency& a, const Adjacency3& a3, const Adjacency& b, 
   REQUIRE(a3.cell_tets == b3.cell_tets);
 }
 
+// Every incidence's places (when there are any) name its tetrahedron's other corners, in
+// increasing corner order, in the cell's row.
+void require_places(const Adjacency& a, const Adjacency3& a3) {
+  if (a3.tet_offsets.empty()) return;
+  REQUIRE(a3.tet_offsets.size() == a3.cell_tets.size());
+  std::size_t wrong = 0;
+  for (std::size_t i = 0; i < a.cells(); ++i)
+    for (std::int32_t e = a3.tet_start[i]; e < a3.tet_start[i + 1]; ++e) {
+      const std::int32_t item = a3.cell_tets[static_cast<std::size_t>(e)];
+      const auto& t = a3.tets[static_cast<std::size_t>(item / 4)];
+      int q = 0;
+      for (int v = 0; v < 4; ++v) {
+        if (v == item % 4) continue;
+        const std::int32_t at = a.row_start[i] + a3.tet_offsets[static_cast<std::size_t>(e)][static_cast<std::size_t>(q++)];
+        wrong += at >= a.row_start[i + 1] || a.neighbour[static_cast<std::size_t>(at)] != t[static_cast<std::size_t>(v)];
+      }
+      wrong += a3.tet_offsets[static_cast<std::size_t>(e)][3] != 0;
+    }
+  REQUIRE(wrong == 0);
+}
+
 }  // namespace
 
 TEST_CASE("Adjacency3 rebuilt after flips reuses the unchanged rows and equals a fresh build", "[sim3d]") {
@@ -49,10 +70,12 @@ TEST_CASE("Adjacency3 rebuilt after flips reuses the unchanged rows and equals a
     Adjacency3 b3;
     b3.build(k, b);
     require_same(a, a3, b, b3);
+    require_places(a, a3);
   };
 
   check("nothing changed");
   CHECK(a3.reused_rows == a.cells());
+  CHECK(a3.tet_offsets.size() == a3.cell_tets.size());  // looked up (the first build had none)
 
   for (int round = 0; round < 3; ++round) {
     test::jitter(k, rng, 0.04);
@@ -63,6 +86,7 @@ TEST_CASE("Adjacency3 rebuilt after flips reuses the unchanged rows and equals a
     // A few rows changed; the rest were reused (and were right, or the comparison fails).
     CHECK(a3.reused_rows < a.cells());
     CHECK(a3.reused_rows > a.cells() / 2);
+    CHECK(a3.tet_offsets.size() == a3.cell_tets.size());  // most taken from the last build
   }
 
   // A complex put back from a copy taken before flips: the rows are compared by content.
@@ -79,6 +103,7 @@ TEST_CASE("Adjacency3 rebuilt after flips reuses the unchanged rows and equals a
   REQUIRE(topo3d::divide(k, cells[100], Eigen::Vector3d(1, 0, 0)).ok);
   check("a division");
   CHECK(a3.reused_rows == 0);
+  CHECK(a3.tet_offsets.empty());
   topo3d::improve_quality(k);  // whatever it flips: the next build starts from the division's
   check("after the division");
   REQUIRE(topo3d::kill(k, cells[2000]));

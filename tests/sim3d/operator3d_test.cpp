@@ -77,6 +77,9 @@ TEST_CASE("3D operator updated in place: reference weights, symmetric, same bits
   Adjacency a;
   Adjacency3 a3;
   a3.build(k, a);
+  CHECK(a3.tet_offsets.empty());  // a first build: no places
+  a3.build(k, a);                 // a build on the same cells: the places of every incidence
+  REQUIRE(a3.tet_offsets.size() == a3.cell_tets.size());
   REQUIRE(a.cells() > 2 * kChunkCells);
   ThreadPool pool(2);
   diffusion::Operator op;
@@ -92,6 +95,13 @@ TEST_CASE("3D operator updated in place: reference weights, symmetric, same bits
     diffusion::update_operator_3d(p.x, p.y, p.z, a3.tets, a3.tet_start, a3.cell_tets, op, scratch, &pool);
     diffusion::Operator serial = op;
     diffusion::update_operator_3d(p.x, p.y, p.z, a3.tets, a3.tet_start, a3.cell_tets, serial, scratch, nullptr);
+    // With the places of the incidences' corners in their rows: the same bits.
+    diffusion::Operator placed = op;
+    diffusion::update_operator_3d(p.x, p.y, p.z, a3.tets, a3.tet_start, a3.cell_tets, placed, scratch, &pool,
+                                  a3.tet_offsets);
+    CHECK(placed.weight == op.weight);
+    CHECK(placed.volume == op.volume);
+    CHECK(placed.clamped_edges == op.clamped_edges);
     const diffusion::Operator built = diffusion::build_operator_3d(p.x, p.y, p.z, a3.tets);
     REQUIRE(built.row_start == op.row_start);
     REQUIRE(built.neighbour == op.neighbour);

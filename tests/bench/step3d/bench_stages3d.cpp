@@ -134,7 +134,7 @@ int main(int argc, char** argv) {
     op.neighbour = a.neighbour;
     diffusion::OperatorScratch3 scratch;
     measure("update_operator_3d", repeats,
-            [&] { diffusion::update_operator_3d(x, y, z, a3.tets, a3.tet_start, a3.cell_tets, op, scratch, runner); });
+            [&] { diffusion::update_operator_3d(x, y, z, a3.tets, a3.tet_start, a3.cell_tets, op, scratch, runner, a3.tet_offsets); });
     measure_physics(k, a, a3, runner, repeats);
     collision::Detector3 detector;
     detector.runner = runner;

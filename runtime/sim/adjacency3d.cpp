@@ -68,6 +68,7 @@ void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
   });
   for (std::size_t c = 0; c < slot_chunks; ++c) chunk_live_[c + 1] += chunk_live_[c];
   tets.resize(chunk_live_[slot_chunks]);
+  prev_tet_slot_.swap(tet_slot);  // (the last build's, for renumbering its incidence below)
   tet_slot.resize(tets.size());
   compact_tet_.resize(simplex_slots);
   for_chunks(runner, slot_chunks, [&](std::size_t chunk) {
@@ -81,27 +82,73 @@ void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
       compact_tet_[s] = static_cast<std::int32_t>(out++);
     }
   });
-  // Incidence: cell i's tetrahedra as 4·tet + corner in increasing tet, by a counting sort of
-  // the tetrahedra's corners: counts, their prefix sums, then one pass over tets in order, so
-  // every cell's list comes out increasing (no per-cell gather from the complex, no sort).
-  prev_tet_start_.swap(tet_start);  // (read below where a cell's places are reused)
-  tet_start.assign(n + 1, 0);
-  for (const auto& t : tets)
-    for (std::int32_t v : t) ++tet_start[static_cast<std::size_t>(v) + 1];
-  for (std::size_t i = 0; i < n; ++i) tet_start[i + 1] += tet_start[i];
-  cell_tets.resize(static_cast<std::size_t>(tet_start[n]));
-  cursor_.assign(tet_start.begin(), tet_start.end() - 1);
-  for (std::size_t t = 0; t < tets.size(); ++t)
-    for (int j = 0; j < 4; ++j)
-      cell_tets[static_cast<std::size_t>(cursor_[static_cast<std::size_t>(tets[t][static_cast<std::size_t>(j)])]++)] =
-          static_cast<std::int32_t>(4 * t) + j;
+  // Incidence: cell i's tetrahedra as 4·tet + corner in increasing tet.
+  prev_tet_start_.swap(tet_start);  // (read below where a cell's incidence and places are reused)
+  prev_cell_tets_.swap(cell_tets);
+  const std::size_t chunks = chunk_count(n);
+  if (reuse && prev_tet_start_.size() == n + 1 && prev_cell_tets_.size() == static_cast<std::size_t>(prev_tet_start_[n])) {
+    // After flips: a cell whose tetrahedra did not change has the last build's list renumbered
+    // (compact numbers keep their order, so it stays increasing), in parallel; the others' come
+    // from the complex's incidence, sorted. The counting sort's lists (the same arrays).
+    renumbered_.resize(prev_tet_slot_.size());
+    for_chunks(runner, chunk_count(renumbered_.size()), [&](std::size_t chunk) {
+      const ChunkRange r = chunk_range(chunk, renumbered_.size());
+      for (std::size_t t = r.begin; t < r.end; ++t) {
+        const auto slot = static_cast<std::size_t>(prev_tet_slot_[t]);
+        renumbered_[t] = slot < simplex_slots ? compact_tet_[slot] : -1;  // (read for unchanged cells' tetrahedra only)
+      }
+    });
+    tet_start.resize(n + 1);
+    tet_start[0] = 0;
+    for_chunks(runner, chunks, [&](std::size_t chunk) {
+      const ChunkRange r = chunk_range(chunk, n);
+      for (std::size_t i = r.begin; i < r.end; ++i)
+        tet_start[i + 1] = changed_[i] ? static_cast<std::int32_t>(k.incident(a.live[i]).size())
+                                       : prev_tet_start_[i + 1] - prev_tet_start_[i];
+    });
+    for (std::size_t i = 0; i < n; ++i) tet_start[i + 1] += tet_start[i];
+    cell_tets.resize(static_cast<std::size_t>(tet_start[n]));
+    for_chunks(runner, chunks, [&](std::size_t chunk) {
+      const ChunkRange r = chunk_range(chunk, n);
+      for (std::size_t i = r.begin; i < r.end; ++i) {
+        std::int32_t* out = cell_tets.data() + tet_start[i];
+        if (!changed_[i]) {
+          for (std::int32_t e = prev_tet_start_[i]; e < prev_tet_start_[i + 1]; ++e) {
+            const std::int32_t item = prev_cell_tets_[static_cast<std::size_t>(e)];
+            *out++ = 4 * renumbered_[static_cast<std::size_t>(item / 4)] + item % 4;
+          }
+          continue;
+        }
+        const CellIndex c = a.live[i];
+        for (SimplexIndex sx : k.incident(c)) {
+          const Simplex& t = k.simplex(sx);
+          const int corner = t[0] == c ? 0 : t[1] == c ? 1 : t[2] == c ? 2 : 3;
+          *out++ = 4 * compact_tet_[sx] + corner;
+        }
+        std::sort(cell_tets.data() + tet_start[i], out);
+      }
+    });
+  } else {
+    // A counting sort of the tetrahedra's corners: counts, their prefix sums, then one pass over
+    // tets in order, so every cell's list comes out increasing (no per-cell gather from the
+    // complex, no sort).
+    tet_start.assign(n + 1, 0);
+    for (const auto& t : tets)
+      for (std::int32_t v : t) ++tet_start[static_cast<std::size_t>(v) + 1];
+    for (std::size_t i = 0; i < n; ++i) tet_start[i + 1] += tet_start[i];
+    cell_tets.resize(static_cast<std::size_t>(tet_start[n]));
+    cursor_.assign(tet_start.begin(), tet_start.end() - 1);
+    for (std::size_t t = 0; t < tets.size(); ++t)
+      for (int j = 0; j < 4; ++j)
+        cell_tets[static_cast<std::size_t>(cursor_[static_cast<std::size_t>(tets[t][static_cast<std::size_t>(j)])]++)] =
+            static_cast<std::int32_t>(4 * t) + j;
+  }
 
   // Per cell: neighbours = the other corners of its tetrahedra (sorted, unique), in fixed
   // chunks of cells into per-chunk lists. On the boundary is read off the counts (the link of a
   // cell is a triangulated sphere or disk, spec §6): a sphere of V vertices has F = 2V - 4
   // triangles (Euler, every edge in two); a disk with B >= 3 boundary edges has F = 2V - 2 - B,
   // never 2V - 4.
-  const std::size_t chunks = chunk_count(n);
   chunk_neighbours_.swap(prev_chunk_neighbours_);  // the previous rows, read where a row is reused
   if (chunk_neighbours_.size() < chunks) chunk_neighbours_.resize(chunks);
   chunk_max_valence_.assign(chunks, 0);

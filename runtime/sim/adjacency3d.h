@@ -4,7 +4,8 @@
 // dimension-free parts of the step (kernel inputs, the diffusion loop) read one structure —
 // and the tetrahedra with each cell's incidence for physics::Connectivity<3>: the tetrahedra
 // from one pass over the simplex slots, each cell's incidence by a counting sort of their
-// corners, the neighbour rows from that incidence, into arrays that keep their capacity (no
+// corners (after flips: a cell whose tetrahedra did not change has the last build's, renumbered,
+// in parallel), the neighbour rows from that incidence, into arrays that keep their capacity (no
 // allocation once warm).
 #pragma once
 
@@ -36,8 +37,8 @@ struct Adjacency3 {
   // The per-cell passes run in fixed chunks on `runner` (nullptr: inline); the same arrays for
   // any thread count.
   // A build after one on the same live cells (a flip, not a division or death) takes the
-  // neighbour rows of every cell whose tetrahedra are unchanged from the last one instead of
-  // from its tetrahedra: the same arrays either way.
+  // neighbour rows and the incidence (renumbered) of every cell whose tetrahedra are unchanged
+  // from the last one instead of from its tetrahedra: the same arrays either way.
   void build(const Complex& k, Adjacency& common, ChunkRunner* runner = nullptr);
   std::size_t reused_rows = 0;  // rows the last build took from the one before (for tests, benchmarks)
 
@@ -56,7 +57,8 @@ struct Adjacency3 {
   std::vector<std::int32_t> prev_row_start_;
   std::vector<std::vector<std::int32_t>> prev_chunk_neighbours_;
   std::vector<std::uint8_t> changed_;
-  std::vector<std::int32_t> prev_tet_start_;                     // its tet_start
+  std::vector<std::int32_t> prev_tet_start_, prev_cell_tets_, prev_tet_slot_;  // its incidence, tet_slot
+  std::vector<std::int32_t> renumbered_;  // per tetrahedron of it, its number in this build (scratch)
   std::vector<std::array<std::uint8_t, 4>> prev_tet_offsets_;     // its tet_offsets
   void mark_changed_cells(const Complex& k, const Adjacency& a);
 };

@@ -51,7 +51,9 @@ void update_operator_2d(std::span<const double> x, std::span<const double> y,
 // its triangles in increasing order — the serial update's terms in the serial order, so the
 // result equals it bit for bit for any thread count. `triangle_start`/`cell_triangles` is
 // each cell's incidence (cells + 1 offsets; entries 3·triangle + corner, increasing
-// triangle within a cell), as sim::Adjacency has it; `entries` from index_triangles_2d.
+// triangle within a cell), as sim::Adjacency has it; `places` from index_incidence_2d (read in
+// the incidence's order: on the 10^5 rectangle, in one process, 9.2 -> 7.7 ms with 1 thread and
+// 5.2 -> 4.4 ms with 2 against a table per triangle).
 struct OperatorScratch2 {
   std::vector<std::array<double, 6>> triangle;  // 0.5·cot at corners 0..2, area share of corners 0..2
   std::vector<std::array<int, 3>> counts;       // per chunk: degenerate triangles, clamped row entries, V_i <= 0
@@ -59,19 +61,21 @@ struct OperatorScratch2 {
 void update_operator_2d(std::span<const double> x, std::span<const double> y,
                         std::span<const std::array<std::int32_t, 3>> triangles,
                         std::span<const std::int32_t> triangle_start, std::span<const std::int32_t> cell_triangles,
-                        std::span<const std::array<std::int32_t, 6>> entries, Operator& op,
+                        std::span<const std::array<std::int32_t, 2>> places, Operator& op,
                         OperatorScratch2& scratch, ChunkRunner* runner);
 // For each triangle (corners k = 0, 1, 2, opposite edge (i, j) = (k+1, k+2)): the CSR
 // positions of (i, j) and (j, i), as entries[t][2k] and entries[t][2k+1]. Valid while the
 // triangles and the CSR are.
 void index_triangles_2d(std::span<const std::array<std::int32_t, 3>> triangles, const Operator& op,
                         std::vector<std::array<std::int32_t, 6>>& entries);
-// The same from each cell's incidence (as update_operator_2d on a runner takes it), in fixed
-// chunks of cells on `runner`: per cell its row's positions in a table, then each of its
-// triangles' two entries in its row from it (no search). The same entries.
-void index_triangles_2d(std::span<const std::array<std::int32_t, 3>> triangles,
+// For each cell's incidence (as update_operator_2d on a runner takes it; cell i at corner a of
+// triangle t): the CSR positions of (i, t[a+1]) and (i, t[a+2]), in row i — entries[t][2(a+2)] and
+// entries[t][2(a+1)+1] of index_triangles_2d. In fixed chunks of cells on `runner`: per cell its
+// row's positions in a table, then its triangles' two places from it (no search). Valid while the
+// triangles, the incidence and the CSR are.
+void index_incidence_2d(std::span<const std::array<std::int32_t, 3>> triangles,
                         std::span<const std::int32_t> triangle_start, std::span<const std::int32_t> cell_triangles,
-                        const Operator& op, std::vector<std::array<std::int32_t, 6>>& entries, ChunkRunner* runner);
+                        const Operator& op, std::vector<std::array<std::int32_t, 2>>& places, ChunkRunner* runner);
 
 // 3D: the P1 finite-element stiffness, w_ij = (1/6) Σ_tets l_kl cot θ_kl (θ_kl the dihedral
 // angle at the opposite edge kl), computed as −(a_i·a_j)/(9 vol) from the face area vectors;

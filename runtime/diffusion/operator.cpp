@@ -127,11 +127,11 @@ void index_triangles_2d(std::span<const std::array<std::int32_t, 3>> triangles, 
   }
 }
 
-void index_triangles_2d(std::span<const std::array<std::int32_t, 3>> triangles,
+void index_incidence_2d(std::span<const std::array<std::int32_t, 3>> triangles,
                         std::span<const std::int32_t> triangle_start, std::span<const std::int32_t> cell_triangles,
-                        const Operator& op, std::vector<std::array<std::int32_t, 6>>& entries, ChunkRunner* runner) {
+                        const Operator& op, std::vector<std::array<std::int32_t, 2>>& places, ChunkRunner* runner) {
   const std::size_t n = static_cast<std::size_t>(op.cells);
-  entries.resize(triangles.size());
+  places.resize(cell_triangles.size());
   for_chunks(runner, chunk_count(n), [&](std::size_t c) {
     // at[j]: the position of column j in the current row (set for the row's columns, the only
     // ones read; stale elsewhere).
@@ -141,14 +141,13 @@ void index_triangles_2d(std::span<const std::array<std::int32_t, 3>> triangles,
     const ChunkRange r = chunk_range(c, n);
     for (std::size_t i = r.begin; i < r.end; ++i) {
       for (std::int32_t e = op.row_start[i]; e < op.row_start[i + 1]; ++e) at[op.neighbour[static_cast<std::size_t>(e)]] = e;
-      // Cell i at corner a of triangle t: (t[a], t[a+1]) is the edge opposite corner a+2, its
-      // entry in row t[a] entries[t][2(a+2)]; (t[a], t[a+2]), opposite corner a+1, is the
-      // reverse of that edge's (i, j), entries[t][2(a+1) + 1].
+      // Cell i at corner a of triangle t: (t[a], t[a+1]) is the edge opposite corner a+2
+      // (entries[t][2(a+2)]); (t[a], t[a+2]), opposite corner a+1, is the reverse of that edge's
+      // (i, j) (entries[t][2(a+1) + 1]).
       for (std::int32_t q = triangle_start[i]; q < triangle_start[i + 1]; ++q) {
         const auto item = static_cast<std::size_t>(cell_triangles[static_cast<std::size_t>(q)]);
         const std::size_t t = item / 3, a = item % 3, next = (a + 1) % 3, last = (a + 2) % 3;
-        entries[t][2 * last] = at[triangles[t][next]];
-        entries[t][2 * next + 1] = at[triangles[t][last]];
+        places[static_cast<std::size_t>(q)] = {at[triangles[t][next]], at[triangles[t][last]]};
       }
     }
   });
@@ -230,15 +229,15 @@ void update_operator_2d(std::span<const double> x, std::span<const double> y,
 void update_operator_2d(std::span<const double> x, std::span<const double> y,
                         std::span<const std::array<std::int32_t, 3>> triangles,
                         std::span<const std::int32_t> triangle_start, std::span<const std::int32_t> cell_triangles,
-                        std::span<const std::array<std::int32_t, 6>> entries, Operator& op,
+                        std::span<const std::array<std::int32_t, 2>> places, Operator& op,
                         OperatorScratch2& scratch, ChunkRunner* runner) {
   const std::size_t n = static_cast<std::size_t>(op.cells);
   const std::size_t cell_chunks = simplex_pass(op, triangles.size(), scratch.triangle, scratch.counts, runner,
                                                [&](std::size_t t, std::array<double, 6>& out) {
                                                  return triangle_terms(x, y, triangles[t], out);
                                                });
-  // Cell i at corner a of triangle t holds the edges (t[a], t[a+1]), opposite corner a+2, at
-  // entries[t][2(a+2)], and (t[a], t[a+2]), opposite corner a+1, at entries[t][2(a+1)+1].
+  // Cell i at corner a of triangle t holds the edges (t[a], t[a+1]), opposite corner a+2, and
+  // (t[a], t[a+2]), opposite corner a+1, at its incidence's two places.
   // A degenerate triangle adds zeros, as the serial update skips it: x + 0 = x.
   for_chunks(runner, cell_chunks, [&](std::size_t c) {
     const ChunkRange r = chunk_range(c, n);
@@ -251,8 +250,9 @@ void update_operator_2d(std::span<const double> x, std::span<const double> y,
         const std::size_t t = item / 3, a = item % 3;
         const std::array<double, 6>& terms = scratch.triangle[t];
         const std::size_t next = (a + 1) % 3, last = (a + 2) % 3;
-        op.weight[static_cast<std::size_t>(entries[t][2 * last])] += terms[last];
-        op.weight[static_cast<std::size_t>(entries[t][2 * next + 1])] += terms[next];
+        const std::array<std::int32_t, 2>& place = places[static_cast<std::size_t>(q)];
+        op.weight[static_cast<std::size_t>(place[0])] += terms[last];
+        op.weight[static_cast<std::size_t>(place[1])] += terms[next];
         volume += terms[3 + a];
       }
       op.volume[i] = volume;

@@ -72,7 +72,7 @@ void Simulation::rebuild_adjacency() {
   operator_.cells = static_cast<int>(n);
   operator_.row_start.assign(adj_.row_start.begin(), adj_.row_start.end());
   operator_.neighbour.assign(adj_.neighbour.begin(), adj_.neighbour.end());
-  diffusion::index_triangles_2d(adj_.triangles, adj_.triangle_start, adj_.cell_triangles, operator_, triangle_entries_,
+  diffusion::index_incidence_2d(adj_.triangles, adj_.triangle_start, adj_.cell_triangles, operator_, incidence_places_,
                                 pool_.get());
   boundary_slots_.clear();
   for (size_t i = 0; i < n; ++i)
@@ -282,7 +282,7 @@ bool Simulation::stage_proteins() {
     });
     const auto t0 = Clock::now();
     diffusion::update_operator_2d(cx_, cy_, adj_.triangles, adj_.triangle_start, adj_.cell_triangles,
-                                  triangle_entries_, operator_, operator_scratch_, pool_.get());
+                                  incidence_places_, operator_, operator_scratch_, pool_.get());
     diffusion_stats_.update_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
   }
   protein_last_.resize(genome_.proteins.size());

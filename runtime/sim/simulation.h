@@ -165,7 +165,7 @@ class Simulation {
   uint64_t adjacency_version_ = 0;  // 2D: counts rebuild_adjacency() calls
   uint64_t kernel_adjacency_ = ~uint64_t(0);  // the version the kernel's neighbour lists were built from
   diffusion::Operator operator_;
-  std::vector<std::array<int32_t, 6>> triangle_entries_;  // each triangle's edges in operator_
+  std::vector<std::array<int32_t, 2>> incidence_places_;  // each cell's triangles' two edges in operator_
   diffusion::OperatorScratch2 operator_scratch_;
   // 2D: the boundary cells (slots, increasing) as the last rebuild_adjacency() found them;
   // current until a division or death (flips keep the boundary cells).

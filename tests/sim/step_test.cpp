@@ -203,12 +203,18 @@ TEST_CASE("update_operator_2d from the cells' incidence on threads equals the se
   std::uniform_real_distribution<double> u(-0.12, 0.12);
   ReversedRunner backwards;
   ThreadPool pool(3);
-  // The entries from the incidence, on any runner, are those of the search.
+  // The places from the incidence, on any runner, are the search's entries: cell i at corner a
+  // of triangle t holds (i, t[a+1]) at entries[t][2(a+2)] and (i, t[a+2]) at entries[t][2(a+1)+1].
+  std::vector<std::array<std::int32_t, 2>> expected(items.size());
+  for (std::size_t q = 0; q < items.size(); ++q) {
+    const std::size_t t = static_cast<std::size_t>(items[q]) / 3, a = static_cast<std::size_t>(items[q]) % 3;
+    expected[q] = {entries[t][2 * ((a + 2) % 3)], entries[t][2 * ((a + 1) % 3) + 1]};
+  }
+  std::vector<std::array<std::int32_t, 2>> places;
   for (ChunkRunner* runner : {static_cast<ChunkRunner*>(nullptr), static_cast<ChunkRunner*>(&backwards),
                               static_cast<ChunkRunner*>(&pool)}) {
-    std::vector<std::array<std::int32_t, 6>> from_incidence;
-    diffusion::index_triangles_2d(m.triangles, start, items, built, from_incidence, runner);
-    CHECK(from_incidence == entries);
+    diffusion::index_incidence_2d(m.triangles, start, items, built, places, runner);
+    CHECK(places == expected);
   }
   int clamped_seen = 0;
   for (int round = 0; round < 3; ++round) {
@@ -225,7 +231,7 @@ TEST_CASE("update_operator_2d from the cells' incidence on threads equals the se
                                 static_cast<ChunkRunner*>(&pool)}) {
       diffusion::Operator gathered = built;
       diffusion::OperatorScratch2 scratch;
-      diffusion::update_operator_2d(m.x, m.y, m.triangles, start, items, entries, gathered, scratch, runner);
+      diffusion::update_operator_2d(m.x, m.y, m.triangles, start, items, places, gathered, scratch, runner);
       CHECK(gathered.weight == serial.weight);
       CHECK(gathered.volume == serial.volume);
       CHECK(gathered.clamped_edges == serial.clamped_edges);

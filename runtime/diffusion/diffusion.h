@@ -103,6 +103,9 @@ struct OperatorScratch3 {
   std::vector<std::array<int, 3>> counts;  // per chunk: degenerate tetrahedra, clamped row entries, V_i <= 0
 };
 using RowOffsets = std::array<std::uint8_t, 4>;  // three places in a row (the fourth is padding)
+// Per corner of a tetrahedron the other three in increasing order: the order of a RowOffsets'
+// places, and of the row pass's terms.
+inline constexpr int kOtherCorners[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
 void update_operator_3d(std::span<const double> x, std::span<const double> y, std::span<const double> z,
                         std::span<const std::array<std::int32_t, 4>> tetrahedra,
                         std::span<const std::int32_t> tet_start, std::span<const std::int32_t> cell_tets,

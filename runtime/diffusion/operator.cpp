@@ -336,9 +336,8 @@ bool tet_weights(std::span<const double> x, std::span<const double> y, std::span
   return true;
 }
 
-// Per corner the other three, increasing, and the indices of its pairs with them in the order
+// Per corner the indices of its pairs with the other three (kOtherCorners' order) in the order
 // 01 02 03 12 13 23.
-constexpr int kOthers[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
 constexpr int kPairs[4][3] = {{0, 1, 2}, {0, 3, 4}, {1, 3, 5}, {2, 4, 5}};
 
 }  // namespace
@@ -391,7 +390,7 @@ void update_operator_3d(std::span<const double> x, std::span<const double> y, st
           // The other corners in increasing order, from a table: no branch on the corner (which
           // is as good as random; measured in one process, 38 -> 33 ms on the 10^5 sphere).
           for (int q = 0; q < 3; ++q) {
-            const std::int32_t j = tetrahedra[t][static_cast<std::size_t>(kOthers[me][q])];
+            const std::int32_t j = tetrahedra[t][static_cast<std::size_t>(kOtherCorners[me][q])];
             w[at[j]] += g[static_cast<std::size_t>(kPairs[me][q])];
           }
         }

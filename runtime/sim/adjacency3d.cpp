@@ -7,8 +7,6 @@ namespace sds {
 
 namespace {
 std::atomic<std::uint64_t> build_generation{0};
-// Per corner of a tetrahedron the other three, increasing.
-constexpr int kOthers[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
 }  // namespace
 
 // Marks in changed_ the corners (compact) of every tetrahedron that differs between the complex
@@ -177,7 +175,7 @@ void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
     if (marks.size() < n) marks.resize(n, 0);
     std::uint64_t* mark = marks.data();
     thread_local std::vector<std::int32_t> places;  // the place of column j in the current row
-    if (places.size() < n) places.resize(n);
+    if (reuse && places.size() < n) places.resize(n);
     std::int32_t* place = places.data();
     const ChunkRange r = chunk_range(chunk, n);
     std::vector<std::int32_t>& out = chunk_neighbours_[chunk];
@@ -219,9 +217,9 @@ void Adjacency3::build(const Complex& k, Adjacency& a, ChunkRunner* runner) {
           const std::int32_t item = cell_tets[static_cast<std::size_t>(e)];
           const auto& t = tets[static_cast<std::size_t>(item / 4)];
           const int me = item % 4;
-          std::array<std::uint8_t, 4>& at = tet_offsets[static_cast<std::size_t>(e)];
+          diffusion::RowOffsets& at = tet_offsets[static_cast<std::size_t>(e)];
           for (int q = 0; q < 3; ++q)
-            at[static_cast<std::size_t>(q)] = static_cast<std::uint8_t>(place[t[static_cast<std::size_t>(kOthers[me][q])]]);
+            at[static_cast<std::size_t>(q)] = static_cast<std::uint8_t>(place[t[static_cast<std::size_t>(diffusion::kOtherCorners[me][q])]]);
           at[3] = 0;
         }
       } else if (reuse) {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "complex/complex.h"
+#include "diffusion/diffusion.h"
 #include "sim/adjacency.h"
 #include "sim/parallel.h"
 
@@ -30,7 +31,7 @@ struct Adjacency3 {
   // each cell whose tetrahedra did not change takes the last build's, the others look theirs
   // up); empty after any other build (the first, a division or death) or when a row is longer
   // than a byte can index.
-  std::vector<std::array<std::uint8_t, 4>> tet_offsets;
+  std::vector<diffusion::RowOffsets> tet_offsets;
 
   // Rebuilds common (live, compact_of, row_start, neighbour, edges, cell_edges, on_boundary,
   // max_valence; the 2D-only triangles/opposite/boundary_edges emptied) and this from a 3D complex.
@@ -59,7 +60,7 @@ struct Adjacency3 {
   std::vector<std::uint8_t> changed_;
   std::vector<std::int32_t> prev_tet_start_, prev_cell_tets_, prev_tet_slot_;  // its incidence, tet_slot
   std::vector<std::int32_t> renumbered_;  // per tetrahedron of it, its number in this build (scratch)
-  std::vector<std::array<std::uint8_t, 4>> prev_tet_offsets_;     // its tet_offsets
+  std::vector<diffusion::RowOffsets> prev_tet_offsets_;     // its tet_offsets
   void mark_changed_cells(const Complex& k, const Adjacency& a);
 };
 

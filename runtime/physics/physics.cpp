@@ -254,10 +254,10 @@ double measure_value(const double* p0, const double* p1, const double* p2, const
 }
 
 // 6 ∂volume/∂p_v of a tetrahedron (p0, p1, p2, p3) is one cross product of two edges of the face
-// opposite v, (p_a − p_o) × (p_b − p_o) with (o, a, b) = kFace[v]: (p2−p0)×(p3−p0), (p3−p0)×(p1−p0),
-// (p1−p0)×(p2−p0) for v = 1, 2, 3 (measure()'s gradients before their division by 6, folded into
-// the element's force factor) and (p3−p1)×(p2−p1) for v = 0 (equal to minus their sum).
-constexpr int kFace[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
+// opposite v, (p_a − p_o) × (p_b − p_o) with (o, a, b) = kFace[v] = (1, 3, 2), (0, 2, 3), (0, 3, 1),
+// (0, 1, 2): (p2−p0)×(p3−p0), (p3−p0)×(p1−p0), (p1−p0)×(p2−p0) for v = 1, 2, 3 (measure()'s
+// gradients before their division by 6, folded into the element's force factor) and
+// (p3−p1)×(p2−p1) for v = 0 (equal to minus their sum). The cell pass computes these four.
 
 // A tetrahedron's parts of the stiffness bounds (3D), from its corners p and its excess vol − vol*:
 // returns its Hessian bound 2kv (|g|² + |vol − vol*| ‖∇²vol‖₂) (the largest face perimeter / 6
@@ -299,19 +299,21 @@ double tet_rows(const double* const p[4], double excess, double kv, const double
 
 }  // namespace
 
-// Per simplex, in parallel chunks, at the positions x_ (cells' coordinates interleaved): the
-// factor of its force, −2kv (vol − vol*) (its force on a corner is that times the measure's
-// gradient there; in 3D the factor is over 6 and the gradient times 6), with `rows` also the
-// simplex's Hessian bound and in 3D its parts of the block bound. The cell pass recomputes the
-// directions from the same positions: one value per simplex instead of Dim (Dim + 1) in memory
-// (in 2D the same bits as storing the forces per element). The edges need no pass of their own:
-// the cell pass computes an edge's factor from its two ends (measured: 1-2% faster in 2D than
-// a factor per edge stored here and gathered there, the same in 3D).
+// Per simplex, in parallel chunks, at the positions x_ (cells' coordinates interleaved): in 2D
+// the factor of its force, −2kv (vol − vol*) (its force on a corner is that times the measure's
+// gradient there), with `rows` also the simplex's Hessian bound and in 3D its parts of the block
+// bound (3D: nothing else; the cell pass visits each tetrahedron and takes its factor there). The
+// 2D cell pass recomputes the directions from the same positions: one value per simplex instead
+// of Dim (Dim + 1) in memory (the same bits as storing the forces per element). The edges need no
+// pass of their own: the cell pass computes an edge's factor from its two ends (measured: 1-2%
+// faster in 2D than a factor per edge stored here and gathered there, the same in 3D).
 template <int Dim>
 void Physics<Dim>::element_pass(const Connectivity<Dim>& connectivity, const Params& params, bool rows) {
   constexpr int C = Dim + 1;
+  // 3D: the cell pass computes the factors itself (it reads the corners anyway); only the bounds.
+  if (Dim == 3 && !rows) return;
   const std::size_t simplices = connectivity.simplices.size();
-  simplex_scale_.resize(simplices);
+  if (Dim == 2) simplex_scale_.resize(simplices);
   if (rows) {
     simplex_row_.resize(simplices);
     if constexpr (Dim == 3) corner_block_.resize(simplices * C);
@@ -330,8 +332,7 @@ void Physics<Dim>::element_pass(const Connectivity<Dim>& connectivity, const Par
       } else {
         value = measure_value(p[0], p[1], p[2], p[3]);
       }
-      // 3D: over 6 here, the cell pass takes 6 ∂vol/∂p (one division per element, not per corner).
-      simplex_scale_[s] = Dim == 3 ? -two_kv * (value - rest_[s]) / 6 : -two_kv * (value - rest_[s]);
+      if constexpr (Dim == 2) simplex_scale_[s] = -two_kv * (value - rest_[s]);
       if (rows) {
         if constexpr (Dim == 2) {
           std::array<Vec<Dim>, C> corner;
@@ -362,39 +363,50 @@ void Physics<Dim>::element_pass(const Connectivity<Dim>& connectivity, const Par
 // neighbours is charged sqrt(m_i m_j), not m_i, for its couplings. Coincident cells: +∞ (the
 // per-element bound then holds).
 // From the cell pass's sums over i's springs (dd: Σ 2kd (1 − c)/|e|² d dᵀ as xx yy zz xy xz yz,
-// c_term = 2kd Σ c, couplings = Σ 2kd max(1, |c|) / sqrt(m_j)) and its corners' simplex parts.
+// c_term = 2kd Σ c, couplings = Σ 2kd max(1, |c|) / sqrt(m_j)): the springs' part of B_i,
+// λ̄(springs' H_ii) / m_i + couplings / sqrt(m_i). The cell pass adds its corners' simplex parts
+// and a relative margin for the rounding of these sums (the bound must not fall below λ_max):
+// B_i = (1 + 1e-9) (springs + simplices), or +∞ for a cell coincident with a neighbour.
 namespace {
-double block_row(const double* dd, double c_term, double couplings, double simplices, double mass, double inv_sqrt_mass,
-                 bool coincident) {
-  if (coincident) return std::numeric_limits<double>::infinity();
+double spring_block(const double* dd, double c_term, double couplings, double mass, double inv_sqrt_mass) {
   const double a = std::abs(dd[3]), b = std::abs(dd[4]), c = std::abs(dd[5]);
   // λ̄ of the springs' part of H_ii: its largest Gershgorin row (>= 0: no springs, no row).
   const double row = std::max(std::max(0.0, dd[0] + c_term + a + b), std::max(dd[1] + c_term + a + c, dd[2] + c_term + b + c));
-  // A relative margin for the rounding of these sums (the bound must not fall below λ_max).
-  return (1 + 1e-9) * (row / mass + couplings * inv_sqrt_mass + simplices);
+  return row / mass + couplings * inv_sqrt_mass;
 }
 }  // namespace
 
-// Per cell, in the serial pass's order (its active force, its edges, its simplices): gathers
-// F_i into force_ (with update.rows also the bound's row sum R_i into row_), then updates the
-// cell: closes a sub-step of length update.close (second half kick, then damping) and opens one
-// of length update.open (first half kick, then drift); 0 skips either. The forces are read at
-// x_ and the drifted positions written to x_next_ (the other cells still read x_); a cell writes
-// only its own state.
+// Per cell, in the serial pass's order (its active force, its edges, its simplices): sums F_i
+// into force_ (with update.rows also the bound's row sum R_i into row_), then updates the cell:
+// closes a sub-step of length update.close (second half kick, then damping) and opens one of
+// length update.open (first half kick, then drift); 0 skips either. The forces are read at x_
+// and the drifted positions written to x_next_ (the other cells still read x_); a chunk writes
+// only its own cells' state.
+//
+// Each cell gathers its springs from its incidence (the edge's factor from either end is the
+// same bits). The simplices differ by dimension. In 2D a cell gathers them too, through face_.
+// In 3D the chunks are kSimplexChunkCells cells and each visits its simplices (those with a
+// corner in it, increasing: simplex_lists()) once: the volume, its factor and the four corners'
+// gradients from four positions, added to the corners in the chunk, instead of each corner
+// gathering its face's three (a tetrahedron is visited by each chunk it has a corner in, ~1.2
+// times at 10^5 cells, against four times per corner). A cell's sum is the same either way:
+// its edges in increasing order, then its simplices in increasing order.
 template <int Dim>
-void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>& /*connectivity*/,
+void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
                              const Incidence& incidence, const Params& params, const CellUpdate& update) {
   constexpr int C = Dim + 1;
   const std::size_t n = bodies.mass.size();
   if (update.rows) {
     row_.resize(n);
-    if constexpr (Dim == 3) block_.resize(n);
+    if constexpr (Dim == 3) block_.resize(n), coincident_.resize(n);
   }
   const bool active = !bodies.active_force[0].empty();
   // (Without springs, kd = 0, their part of the block bound is zero: c = 0, not 0 · ∞.)
   const double edge_row = kEdgeCurvature * params.kd, two_kd = 2 * params.kd, inv_two_kd = two_kd > 0 ? 1 / two_kd : 0.0;
-  for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
-    const ChunkRange r = chunk_range(chunk, n);
+  const double two_kv = 2 * params.kv;
+  const std::size_t chunk_cells = Dim == 3 ? kSimplexChunkCells : kChunkCells;
+  for_chunks(runner, chunk_count(n, chunk_cells), [&](std::size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, n, chunk_cells);
     const std::int32_t* edge_start = incidence.edge_start.data();
     const std::int32_t* other = other_.data();
     const std::int32_t* simplex_start = incidence.simplex_start.data();
@@ -404,11 +416,33 @@ void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>&
     const double* inv_sqrt_mass = inv_sqrt_mass_.data();
     const double* x = x_.data();
     double* x_next = x_next_.data();
+    // 3D: per cell of the chunk its sums (force, and with rows R_i and the simplices' part of B_i)
+    // together while the chunk's tetrahedra add to them.
+    constexpr std::size_t kSums = 5;
+    thread_local std::vector<double> chunk_sums;
+    if (Dim == 3 && chunk_sums.size() < chunk_cells * kSums) chunk_sums.resize(chunk_cells * kSums);
+    double* sums = chunk_sums.data();
+    // The closing and opening of cell i's sub-steps from its force f (see CellUpdate).
+    auto update_cell = [&](std::size_t i, const double* f) {
+      // One reciprocal per cell (open_pass() divides: the kicks may differ in the last bit).
+      const double inv_m = 1 / bodies.mass[i];
+      for (int k = 0; k < Dim; ++k) {
+        double v = bodies.velocity[k][i];
+        double xk = x[i * Dim + k];
+        if (update.close > 0) v = (v + 0.5 * update.close * f[k] * inv_m) * update.damp;
+        if (update.open > 0) {
+          v += 0.5 * update.open * f[k] * inv_m;
+          xk += update.open * v;
+        }
+        bodies.velocity[k][i] = v;
+        x_next[i * Dim + k] = xk;
+      }
+    };
     for (std::size_t i = r.begin; i < r.end; ++i) {
       const double* xi = x + i * Dim;
       double f[Dim];
       for (int k = 0; k < Dim; ++k) f[k] = active ? bodies.active_force[k][i] : 0.0;
-      // 3D with update.rows: the springs' part of the block bound's row (block_row()).
+      // 3D with update.rows: the springs' part of the block bound's row (spring_block()).
       double dd[6] = {}, spring_c = 0, couplings = 0;
       bool coincident = false;
       for (std::int32_t j = edge_start[i]; j < edge_start[i + 1]; ++j) {
@@ -429,7 +463,7 @@ void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>&
         for (int k = 0; k < Dim; ++k) f[k] += scale * d[k];
         if constexpr (Dim == 3) {
           if (update.rows) {
-            // The spring's blocks (see block_row()): c = 1 − L0/|e| = scale / 2kd, and the
+            // The spring's blocks (see spring_block()): c = 1 − L0/|e| = scale / 2kd, and the
             // coefficient of d dᵀ in K is 2kd (1 − c) / |e|² = (2kd − scale) / |e|².
             const double c = scale * inv_two_kd;
             const double along = (two_kd - scale) / length2;
@@ -441,58 +475,83 @@ void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>&
           }
         }
       }
-      for (std::int32_t j = simplex_start[i]; j < simplex_start[i + 1]; ++j) {
-        double g[Dim];
-        std::size_t s;
-        if constexpr (Dim == 2) {
+      double rows = 0;
+      if (update.rows)
+        for (std::int32_t j = edge_start[i]; j < edge_start[i + 1]; ++j) rows += edge_row;  // as the serial pass sums
+      if constexpr (Dim == 3) {
+        // The simplices follow in the chunk's pass over them: the sums so far, per cell.
+        double* a = sums + (i - r.begin) * kSums;
+        for (int k = 0; k < Dim; ++k) a[k] = f[k];
+        if (update.rows) {
+          a[3] = rows;
+          a[4] = 0;  // the simplices' part of B_i
+          block_[i] = spring_block(dd, two_kd * spring_c, two_kd * couplings, bodies.mass[i], inv_sqrt_mass[i]);
+          coincident_[i] = coincident;
+        }
+      } else {
+        for (std::int32_t j = simplex_start[i]; j < simplex_start[i + 1]; ++j) {
           const std::int32_t* q = face_[static_cast<std::size_t>(j)].data();  // the next two corners and the triangle, see prepare()
-          s = static_cast<std::size_t>(q[2]);
+          const std::size_t s = static_cast<std::size_t>(q[2]);
           const double* b = x + static_cast<std::size_t>(q[0]) * 2;
           const double* c = x + static_cast<std::size_t>(q[1]) * 2;
-          g[0] = 0.5 * (b[1] - c[1]);
-          g[1] = 0.5 * (c[0] - b[0]);
-        } else {
-          s = static_cast<std::size_t>(corner_items[j]) / C;
-          const std::int32_t* q = face_[static_cast<std::size_t>(j)].data();  // kFace's cells, see prepare()
-          const double* po = x + static_cast<std::size_t>(q[0]) * 3;
-          const double* pa = x + static_cast<std::size_t>(q[1]) * 3;
-          const double* pb = x + static_cast<std::size_t>(q[2]) * 3;
-          const double u[3] = {pa[0] - po[0], pa[1] - po[1], pa[2] - po[2]};
-          const double w[3] = {pb[0] - po[0], pb[1] - po[1], pb[2] - po[2]};
-          g[0] = u[1] * w[2] - u[2] * w[1];
-          g[1] = u[2] * w[0] - u[0] * w[2];
-          g[2] = u[0] * w[1] - u[1] * w[0];
+          const double g[2] = {0.5 * (b[1] - c[1]), 0.5 * (c[0] - b[0])};
+          const double scale = simplex_scale[s];
+          for (int k = 0; k < Dim; ++k) f[k] += scale * g[k];
         }
-        const double scale = simplex_scale[s];
-        for (int k = 0; k < Dim; ++k) f[k] += scale * g[k];
-      }
-      if (update.rows) {
-        double rows = 0;
-        for (std::int32_t j = edge_start[i]; j < edge_start[i + 1]; ++j) rows += edge_row;  // as the serial pass sums
-        for (std::int32_t j = simplex_start[i]; j < simplex_start[i + 1]; ++j)
-          rows += simplex_row_[static_cast<std::size_t>(corner_items[j]) / C];
-        row_[i] = rows;
-        if constexpr (Dim == 3) {
-          double simplices = 0;  // the simplices' part, per corner from element_pass()
+        if (update.rows) {
           for (std::int32_t j = simplex_start[i]; j < simplex_start[i + 1]; ++j)
-            simplices += corner_block_[static_cast<std::size_t>(corner_items[j])];
-          block_[i] = block_row(dd, two_kd * spring_c, two_kd * couplings, simplices, bodies.mass[i], inv_sqrt_mass[i],
-                                coincident);
+            rows += simplex_row_[static_cast<std::size_t>(corner_items[j]) / C];
+          row_[i] = rows;
+        }
+        for (int k = 0; k < Dim; ++k) force_[k][i] = f[k];
+        update_cell(i, f);
+      }
+    }
+    if constexpr (Dim == 3) {
+      // The chunk's tetrahedra, increasing: each one's factor −2kv (vol − vol*) / 6 and its corners'
+      // 6 ∂vol/∂p_v, in exactly element_pass()'s (measure_value()) and kFace's operations, added to
+      // the corners in the chunk.
+      const std::size_t begin = r.begin, cells = r.end - r.begin;
+      for (std::int32_t j = chunk_simplex_start_[chunk]; j < chunk_simplex_start_[chunk + 1]; ++j) {
+        const std::size_t s = static_cast<std::size_t>(chunk_simplices_[static_cast<std::size_t>(j)]);
+        const auto& t = connectivity.simplices[s];
+        const double* p0 = x + static_cast<std::size_t>(t[0]) * 3;
+        const double* p1 = x + static_cast<std::size_t>(t[1]) * 3;
+        const double* p2 = x + static_cast<std::size_t>(t[2]) * 3;
+        const double* p3 = x + static_cast<std::size_t>(t[3]) * 3;
+        const double b[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+        const double c[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+        const double d[3] = {p3[0] - p0[0], p3[1] - p0[1], p3[2] - p0[2]};
+        const double u[3] = {p3[0] - p1[0], p3[1] - p1[1], p3[2] - p1[2]};
+        const double w[3] = {p2[0] - p1[0], p2[1] - p1[1], p2[2] - p1[2]};
+        // kFace: (p3−p1)×(p2−p1), (p2−p0)×(p3−p0), (p3−p0)×(p1−p0), (p1−p0)×(p2−p0).
+        const double g[4][3] = {{u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]},
+                                {c[1] * d[2] - c[2] * d[1], c[2] * d[0] - c[0] * d[2], c[0] * d[1] - c[1] * d[0]},
+                                {d[1] * b[2] - d[2] * b[1], d[2] * b[0] - d[0] * b[2], d[0] * b[1] - d[1] * b[0]},
+                                {b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2], b[0] * c[1] - b[1] * c[0]}};
+        const double value = (b[0] * g[1][0] + b[1] * g[1][1] + b[2] * g[1][2]) / 6;
+        const double scale = -two_kv * (value - rest_[s]) / 6;
+        for (int v = 0; v < 4; ++v) {
+          const std::size_t local = static_cast<std::size_t>(t[v]) - begin;
+          if (local >= cells) continue;  // another chunk's cell (unsigned: also those below)
+          double* a = sums + local * kSums;
+          a[0] += scale * g[v][0];
+          a[1] += scale * g[v][1];
+          a[2] += scale * g[v][2];
+          if (update.rows) {
+            a[3] += simplex_row_[s];
+            a[4] += corner_block_[s * C + static_cast<std::size_t>(v)];
+          }
         }
       }
-      // One reciprocal per cell (open_pass() divides: the kicks may differ in the last bit).
-      const double inv_m = 1 / bodies.mass[i];
-      for (int k = 0; k < Dim; ++k) {
-        force_[k][i] = f[k];
-        double v = bodies.velocity[k][i];
-        double xk = xi[k];
-        if (update.close > 0) v = (v + 0.5 * update.close * f[k] * inv_m) * update.damp;
-        if (update.open > 0) {
-          v += 0.5 * update.open * f[k] * inv_m;
-          xk += update.open * v;
+      for (std::size_t i = r.begin; i < r.end; ++i) {
+        const double* a = sums + (i - r.begin) * kSums;
+        if (update.rows) {
+          row_[i] = a[3];
+          block_[i] = coincident_[i] ? std::numeric_limits<double>::infinity() : (1 + 1e-9) * (block_[i] + a[4]);
         }
-        bodies.velocity[k][i] = v;
-        x_next[i * Dim + k] = xk;
+        for (int k = 0; k < 3; ++k) force_[k][i] = a[k];
+        update_cell(i, a);
       }
     }
   });
@@ -520,6 +579,54 @@ void Physics<Dim>::open_pass(const Bodies<Dim>& bodies, double close, double dam
       }
     }
   });
+}
+
+// 3D: per chunk of kSimplexChunkCells cells, the simplices with a corner in it, in increasing
+// order (the cell pass's visits). A counting sort in parallel over chunks of simplices: each
+// counts per cell chunk, the counts' prefix sums (cell chunk major, simplex chunk minor) are
+// where each writes, so a cell chunk's list is in the simplices' order for any thread count.
+template <int Dim>
+void Physics<Dim>::simplex_lists(const Connectivity<Dim>& connectivity, std::size_t n) {
+  const std::size_t simplices = connectivity.simplices.size();
+  const std::size_t cell_chunks = chunk_count(n, kSimplexChunkCells), simplex_chunks = chunk_count(simplices);
+  list_counts_.assign(simplex_chunks * cell_chunks, 0);
+  // Calls visit(cell chunk) once for each distinct chunk among simplex s's corners.
+  auto chunks_of = [&](std::size_t s, auto&& visit) {
+    std::size_t seen[Dim + 1];
+    int distinct = 0;
+    for (int v = 0; v <= Dim; ++v) {
+      const std::size_t c = static_cast<std::size_t>(connectivity.simplices[s][v]) / kSimplexChunkCells;
+      bool again = false;
+      for (int q = 0; q < distinct; ++q) again |= seen[q] == c;
+      if (again) continue;
+      seen[distinct++] = c;
+      visit(c);
+    }
+  };
+  for_chunks(runner, simplex_chunks, [&](std::size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, simplices);
+    std::uint32_t* count = list_counts_.data() + chunk * cell_chunks;
+    for (std::size_t s = r.begin; s < r.end; ++s) chunks_of(s, [&](std::size_t c) { ++count[c]; });
+  });
+  chunk_simplex_start_.assign(cell_chunks + 1, 0);
+  std::uint32_t at = 0;
+  for (std::size_t c = 0; c < cell_chunks; ++c) {
+    chunk_simplex_start_[c] = static_cast<std::int32_t>(at);
+    for (std::size_t q = 0; q < simplex_chunks; ++q) {
+      const std::uint32_t k = list_counts_[q * cell_chunks + c];
+      list_counts_[q * cell_chunks + c] = at;
+      at += k;
+    }
+  }
+  chunk_simplex_start_[cell_chunks] = static_cast<std::int32_t>(at);
+  chunk_simplices_.resize(at);
+  for_chunks(runner, simplex_chunks, [&](std::size_t chunk) {
+    const ChunkRange r = chunk_range(chunk, simplices);
+    std::uint32_t* cursor = list_counts_.data() + chunk * cell_chunks;
+    for (std::size_t s = r.begin; s < r.end; ++s)
+      chunks_of(s, [&](std::size_t c) { chunk_simplices_[cursor[c]++] = static_cast<std::int32_t>(s); });
+  });
+  lists_cells_ = n;
 }
 
 // The step's arrays for the bodies and connectivity: forces, preferred measures, incidence,
@@ -572,7 +679,8 @@ void Physics<Dim>::prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& c
   const bool others = !given && !(same_lists && edge_other_.size() == inc.edges.size());
   if (others) edge_other_.resize(inc.edges.size());
   if (given) edge_other_.clear();  // (not these lists': a later call without them gathers anew)
-  face_.resize(inc.simplices.size());
+  if constexpr (Dim == 2) face_.resize(inc.simplices.size());
+  if (Dim == 3 && !same_lists) simplex_lists(connectivity, n);
   for_chunks(runner, chunk_count(n), [&](std::size_t chunk) {
     const ChunkRange r = chunk_range(chunk, n);
     for (std::size_t i = r.begin; i < r.end; ++i) {
@@ -582,17 +690,12 @@ void Physics<Dim>::prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& c
         const std::int32_t item = inc.edges[static_cast<std::size_t>(j)];
         edge_other_[static_cast<std::size_t>(j)] = connectivity.edges[static_cast<std::size_t>(item >> 1)][1 - (item & 1)];
       }
-      if (same_lists) continue;
+      if (same_lists || Dim == 3) continue;
       for (std::int32_t j = inc.simplex_start[i]; j < inc.simplex_start[i + 1]; ++j) {
         const auto corner = static_cast<std::size_t>(inc.simplices[static_cast<std::size_t>(j)]);
         const auto& t = connectivity.simplices[corner / (Dim + 1)];
-        if constexpr (Dim == 3) {
-          const int* f = kFace[corner % 4];
-          face_[static_cast<std::size_t>(j)] = {t[f[0]], t[f[1]], t[f[2]]};
-        } else {
-          const std::size_t v = corner % 3;
-          face_[static_cast<std::size_t>(j)] = {t[(v + 1) % 3], t[(v + 2) % 3], static_cast<std::int32_t>(corner / 3)};
-        }
+        const std::size_t v = corner % 3;
+        face_[static_cast<std::size_t>(j)] = {t[(v + 1) % 3], t[(v + 2) % 3], static_cast<std::int32_t>(corner / 3)};
       }
     }
   });
@@ -617,8 +720,8 @@ double Physics<Dim>::bound(const Bodies<Dim>& bodies) const {
 // there for this many cells: prepare() may keep them.
 template <int Dim>
 bool Physics<Dim>::same_lists(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity) const {
-  return connectivity.version != 0 && connectivity.version == last_version_ && face_.size() == inc_.simplices.size() &&
-         x_.size() == bodies.mass.size() * Dim;
+  const bool tables = Dim == 2 ? face_.size() == inc_.simplices.size() : lists_cells_ == bodies.mass.size();
+  return connectivity.version != 0 && connectivity.version == last_version_ && tables && x_.size() == bodies.mass.size() * Dim;
 }
 
 template <int Dim>

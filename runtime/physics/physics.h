@@ -150,6 +150,7 @@ class Physics {
   void open_pass(const Bodies<Dim>& bodies, double close, double damp, double open);
   bool same_lists(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity) const;
   void prepare(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity, bool same_lists);
+  void simplex_lists(const Connectivity<Dim>& connectivity, std::size_t cells);
   double bound(const Bodies<Dim>& bodies) const;
 
   std::array<std::vector<double>, Dim> force_;
@@ -172,12 +173,18 @@ class Physics {
   std::vector<double> simplex_scale_, simplex_row_;
   std::vector<std::int32_t> edge_other_;
   std::span<const std::int32_t> other_;  // Connectivity::edge_others, else edge_other_
-  // Per simplex incidence (Incidence::simplices) the cells of the face opposite the corner: in
-  // 3D (o, a, b), ordered so that the corner's volume gradient is (x_a − x_o) × (x_b − x_o) / 6;
-  // in 2D (b, c, s), the next two corners counter-clockwise, the area gradient being
-  // ((y_b − y_c), (x_c − x_b)) / 2, and the triangle. Listed once per step, so a sub-step reads
-  // no simplex.
+  // 2D: per simplex incidence (Incidence::simplices) (b, c, s), the next two corners
+  // counter-clockwise, the area gradient being ((y_b − y_c), (x_c − x_b)) / 2, and the triangle.
+  // Listed once per step, so a sub-step reads no simplex.
   std::vector<std::array<std::int32_t, 3>> face_;
+  // 3D: the cell pass's chunks of cells and, per chunk, the simplices with a corner in it
+  // (increasing; simplex_lists()), for lists_cells_ cells (0: none); the counting sort's scratch.
+  static constexpr std::size_t kSimplexChunkCells = 8192;
+  std::vector<std::int32_t> chunk_simplex_start_, chunk_simplices_;
+  std::vector<std::uint32_t> list_counts_;
+  std::size_t lists_cells_ = 0;
+  // 3D rows: per cell whether it is coincident with a neighbour.
+  std::vector<std::uint8_t> coincident_;
   // The incidence when the connectivity brings none.
   std::vector<std::int32_t> own_edge_start_, own_edges_, own_simplex_start_, own_simplices_;
 };

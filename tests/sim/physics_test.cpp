@@ -5,6 +5,7 @@
 
 #include "meshes.h"
 #include "physics/physics.h"
+#include "sim/thread_pool.h"
 
 #include <Eigen/Dense>
 
@@ -12,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <numeric>
 #include <random>
 
 using namespace sds;
@@ -465,6 +467,93 @@ TEST_CASE("The 3D stiffness bound's per-cell rows are those of the formulas, ele
     }
     CHECK(bound == Approx(std::min(per_element, block)).epsilon(1e-8));
   }
+}
+
+TEST_CASE("3D: chunks of cells visiting their tetrahedra give each cell the bits of its own sums, in any cell order",
+          "[sim][physics]") {
+  // 28 × 28 × 27 = 21,168 cells: three of the 3D cell pass's chunks (8192 cells), each visiting
+  // the tetrahedra with a corner in it. The same organism with its cells renamed by a random
+  // permutation (edges and tetrahedra listed in the same order, their corners renamed) puts
+  // nearly every tetrahedron in several chunks, yet each cell sums the same edges and the same
+  // tetrahedra in the same order (increasing): every cell must end each step with the bits of
+  // its counterpart, and so must the stiffness bound's rows. Serially and on 2 and 3 threads.
+  const test::Mesh3 m = test::cube_grid(28, 28, 27, 1.0, 0.2, 9);
+  const std::size_t n = m.x.size();
+  REQUIRE(n > 2 * 8192);
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<std::int32_t> to(n);  // cell i is cell to[i] of the renamed organism
+  std::iota(to.begin(), to.end(), 0);
+  std::shuffle(to.begin(), to.end(), rng);
+  struct State {
+    std::vector<double> x, y, z, vx, vy, vz, mass, radius, fx, fy, fz;
+    std::vector<std::array<std::int32_t, 2>> edges;
+    std::vector<std::array<std::int32_t, 4>> tets;
+    physics::Bodies<3> bodies() {
+      return {{x, y, z}, {vx, vy, vz}, mass, radius, {std::span<const double>(fx), std::span<const double>(fy), std::span<const double>(fz)}};
+    }
+    physics::Connectivity<3> connectivity() const { return {edges, tets}; }
+  };
+  State a;
+  a.x = m.x, a.y = m.y, a.z = m.z;
+  a.vx.assign(n, 0), a.vy.assign(n, 0), a.vz.assign(n, 0);
+  a.fx.assign(n, 0), a.fy.assign(n, 0), a.fz.assign(n, 0);
+  a.mass.resize(n), a.radius.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    a.mass[i] = 0.6 + u(rng), a.radius[i] = 0.45 + 0.15 * u(rng);
+    if (i % 7 == 0) a.fx[i] = 0.3 * u(rng), a.fz[i] = -0.2 * u(rng);
+  }
+  a.edges = edges_of_tets(m.tetrahedra);
+  a.tets = m.tetrahedra;
+  State b;
+  for (auto [from, into] : {std::pair{&a.x, &b.x}, {&a.y, &b.y}, {&a.z, &b.z}, {&a.vx, &b.vx}, {&a.vy, &b.vy},
+                            {&a.vz, &b.vz}, {&a.mass, &b.mass}, {&a.radius, &b.radius}, {&a.fx, &b.fx}, {&a.fy, &b.fy},
+                            {&a.fz, &b.fz}}) {
+    into->resize(n);
+    for (std::size_t i = 0; i < n; ++i) (*into)[static_cast<std::size_t>(to[i])] = (*from)[i];
+  }
+  b.edges = a.edges;
+  for (auto& e : b.edges) e = {to[static_cast<std::size_t>(e[0])], to[static_cast<std::size_t>(e[1])]};
+  b.tets = a.tets;
+  for (auto& t : b.tets)
+    for (auto& c : t) c = to[static_cast<std::size_t>(c)];
+  auto same = [&](const std::vector<double>& p, const std::vector<double>& q) {
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < n; ++i) differ += !(p[i] == q[static_cast<std::size_t>(to[i])]);
+    return differ;
+  };
+  const Params params{.kd = 1.5, .kv = 2, .damping = 0.8};
+  std::vector<double> rows_a, rows_b, blocks_a, blocks_b;
+  Physics<3>::stiffness_bound(a.bodies(), a.connectivity(), params, &rows_a, &blocks_a);
+  Physics<3>::stiffness_bound(b.bodies(), b.connectivity(), params, &rows_b, &blocks_b);
+  CHECK(same(rows_a, rows_b) == 0);
+  CHECK(same(blocks_a, blocks_b) == 0);
+  ThreadPool two(2), three(3);
+  State c = a, d = b;  // a and b serially, c on 2 threads, d on 3
+  Physics<3> pa, pb, pc, pd;
+  pc.runner = &two;
+  pd.runner = &three;
+  double moved = 0;
+  for (int step = 0; step < 3; ++step) {
+    const physics::StepReport ra = pa.step(a.bodies(), a.connectivity(), params, 0.1);
+    const physics::StepReport rb = pb.step(b.bodies(), b.connectivity(), params, 0.1);
+    pc.step(c.bodies(), c.connectivity(), params, 0.1);
+    pd.step(d.bodies(), d.connectivity(), params, 0.1);
+    INFO("step " << step << ": " << ra.substeps << " sub-steps");
+    CHECK(ra.substeps == rb.substeps);
+    CHECK(ra.substep == rb.substep);
+    CHECK(same(a.x, b.x) == 0);
+    CHECK(same(a.y, b.y) == 0);
+    CHECK(same(a.z, b.z) == 0);
+    CHECK(same(a.vx, b.vx) == 0);
+    CHECK(same(a.vz, b.vz) == 0);
+    CHECK(c.x == a.x);
+    CHECK(c.vy == a.vy);
+    CHECK(d.z == b.z);
+    CHECK(d.vx == b.vx);
+  }
+  for (std::size_t i = 0; i < n; ++i) moved = std::max(moved, std::abs(a.x[i] - m.x[i]));
+  CHECK(moved > 1e-3);  // the springs and volumes did work
 }
 
 TEST_CASE("Random perturbed meshes integrate without blow-up", "[sim][physics]") {

@@ -241,16 +241,9 @@ Incidence Physics<Dim>::incidence(const Connectivity<Dim>& connectivity, std::si
 
 namespace {
 
-// The measure of a simplex from its corners, in exactly measure()'s operations (the same bits).
+// The area of a triangle from its corners, in exactly measure()'s operations (the same bits).
 double measure_value(const double* p0, const double* p1, const double* p2) {
   return 0.5 * ((p1[0] - p0[0]) * (p2[1] - p0[1]) - (p1[1] - p0[1]) * (p2[0] - p0[0]));
-}
-double measure_value(const double* p0, const double* p1, const double* p2, const double* p3) {
-  const double b[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
-  const double c[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
-  const double d[3] = {p3[0] - p0[0], p3[1] - p0[1], p3[2] - p0[2]};
-  const double cd[3] = {c[1] * d[2] - c[2] * d[1], c[2] * d[0] - c[0] * d[2], c[0] * d[1] - c[1] * d[0]};
-  return (b[0] * cd[0] + b[1] * cd[1] + b[2] * cd[2]) / 6;
 }
 
 // 6 ∂volume/∂p_v of a tetrahedron (p0, p1, p2, p3) is one cross product of two edges of the face
@@ -299,55 +292,39 @@ double tet_rows(const double* const p[4], double excess, double kv, const double
 
 }  // namespace
 
-// Per simplex, in parallel chunks, at the positions x_ (cells' coordinates interleaved): in 2D
-// the factor of its force, −2kv (vol − vol*) (its force on a corner is that times the measure's
-// gradient there), with `rows` also the simplex's Hessian bound and in 3D its parts of the block
-// bound (3D: nothing else; the cell pass visits each tetrahedron and takes its factor there). The
-// 2D cell pass recomputes the directions from the same positions: one value per simplex instead
-// of Dim (Dim + 1) in memory (the same bits as storing the forces per element). The edges need no
-// pass of their own: the cell pass computes an edge's factor from its two ends (measured: 1-2%
-// faster in 2D than a factor per edge stored here and gathered there, the same in 3D).
+// 2D: per triangle, in parallel chunks, at the positions x_ (cells' coordinates interleaved): the
+// factor of its force, −2kv (area − area*) (its force on a corner is that times the gradient
+// there), with `rows` also its Hessian bound. The cell pass recomputes the directions from the
+// same positions: one value per triangle instead of six in memory (the same bits as storing the
+// forces per element). The edges need no pass of their own: the cell pass computes an edge's
+// factor from its two ends (measured: 1-2% faster in 2D than a factor per edge stored here and
+// gathered there, the same in 3D). 3D: nothing; the cell pass computes each tetrahedron's factor
+// and bounds where it reads its corners.
 template <int Dim>
 void Physics<Dim>::element_pass(const Connectivity<Dim>& connectivity, const Params& params, bool rows) {
-  constexpr int C = Dim + 1;
-  // 3D: the cell pass computes the factors itself (it reads the corners anyway); only the bounds.
-  if (Dim == 3 && !rows) return;
-  const std::size_t simplices = connectivity.simplices.size();
-  if (Dim == 2) simplex_scale_.resize(simplices);
-  if (rows) {
-    simplex_row_.resize(simplices);
-    if constexpr (Dim == 3) corner_block_.resize(simplices * C);
-  }
-  const double two_kv = 2 * params.kv;
-  const double* x = x_.data();
-  for_chunks(runner, chunk_count(simplices), [&](std::size_t chunk) {
-    const ChunkRange r = chunk_range(chunk, simplices);
-    for (std::size_t s = r.begin; s < r.end; ++s) {
-      const auto& simplex = connectivity.simplices[s];
-      const double* p[C];
-      for (int v = 0; v < C; ++v) p[v] = x + static_cast<std::size_t>(simplex[v]) * Dim;
-      double value;
-      if constexpr (Dim == 2) {
-        value = measure_value(p[0], p[1], p[2]);
-      } else {
-        value = measure_value(p[0], p[1], p[2], p[3]);
-      }
-      if constexpr (Dim == 2) simplex_scale_[s] = -two_kv * (value - rest_[s]);
-      if (rows) {
-        if constexpr (Dim == 2) {
-          std::array<Vec<Dim>, C> corner;
-          for (int v = 0; v < C; ++v)
-            for (int k = 0; k < Dim; ++k) corner[v][k] = p[v][k];
-          const Measure<Dim> m = measure(corner);
+  if constexpr (Dim == 2) {
+    const std::size_t simplices = connectivity.simplices.size();
+    simplex_scale_.resize(simplices);
+    if (rows) simplex_row_.resize(simplices);
+    const double two_kv = 2 * params.kv;
+    const double* x = x_.data();
+    for_chunks(runner, chunk_count(simplices), [&](std::size_t chunk) {
+      const ChunkRange r = chunk_range(chunk, simplices);
+      for (std::size_t s = r.begin; s < r.end; ++s) {
+        const auto& simplex = connectivity.simplices[s];
+        const double* p[3];
+        for (int v = 0; v < 3; ++v) p[v] = x + static_cast<std::size_t>(simplex[v]) * 2;
+        simplex_scale_[s] = -two_kv * (measure_value(p[0], p[1], p[2]) - rest_[s]);
+        if (rows) {
+          std::array<Vec<2>, 3> corner;
+          for (int v = 0; v < 3; ++v)
+            for (int k = 0; k < 2; ++k) corner[v][k] = p[v][k];
+          const Measure<2> m = measure(corner);
           simplex_row_[s] = params.kv * triangle_curvature(m, m.value - rest_[s]);
-        } else {
-          const double ism[4] = {inv_sqrt_mass_[simplex[0]], inv_sqrt_mass_[simplex[1]], inv_sqrt_mass_[simplex[2]],
-                                 inv_sqrt_mass_[simplex[3]]};
-          simplex_row_[s] = tet_rows(p, value - rest_[s], params.kv, ism, corner_block_.data() + s * C);
         }
       }
-    }
-  });
+    });
+  }
 }
 
 // Cell i's row of the block Gershgorin bound on λ_max(M^{-1/2} H M^{-1/2}) (3D): every eigenvalue
@@ -508,9 +485,9 @@ void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>&
       }
     }
     if constexpr (Dim == 3) {
-      // The chunk's tetrahedra, increasing: each one's factor −2kv (vol − vol*) / 6 and its corners'
-      // 6 ∂vol/∂p_v, in exactly element_pass()'s (measure_value()) and kFace's operations, added to
-      // the corners in the chunk.
+      // The chunk's tetrahedra, increasing: each one's factor −2kv (vol − vol*) / 6 (the volume in
+      // measure()'s operations) and its corners' 6 ∂vol/∂p_v (kFace's), added to the corners in
+      // the chunk.
       const std::size_t begin = r.begin, cells = r.end - r.begin;
       for (std::int32_t j = chunk_simplex_start_[chunk]; j < chunk_simplex_start_[chunk + 1]; ++j) {
         const std::size_t s = static_cast<std::size_t>(chunk_simplices_[static_cast<std::size_t>(j)]);
@@ -531,6 +508,15 @@ void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>&
                                 {b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2], b[0] * c[1] - b[1] * c[0]}};
         const double value = (b[0] * g[1][0] + b[1] * g[1][1] + b[2] * g[1][2]) / 6;
         const double scale = -two_kv * (value - rest_[s]) / 6;
+        // With rows, the tetrahedron's parts of the bounds (tet_rows(); a tetrahedron in several
+        // chunks computes them in each: measured as fast as one pass that stores them per
+        // tetrahedron for the chunks to read, without those 23 MB at 10^5 cells).
+        double row = 0, parts[4];
+        if (update.rows) {
+          const double* p[4] = {p0, p1, p2, p3};
+          const double ism[4] = {inv_sqrt_mass[t[0]], inv_sqrt_mass[t[1]], inv_sqrt_mass[t[2]], inv_sqrt_mass[t[3]]};
+          row = tet_rows(p, value - rest_[s], params.kv, ism, parts);
+        }
         for (int v = 0; v < 4; ++v) {
           const std::size_t local = static_cast<std::size_t>(t[v]) - begin;
           if (local >= cells) continue;  // another chunk's cell (unsigned: also those below)
@@ -539,8 +525,8 @@ void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>&
           a[1] += scale * g[v][1];
           a[2] += scale * g[v][2];
           if (update.rows) {
-            a[3] += simplex_row_[s];
-            a[4] += corner_block_[s * C + static_cast<std::size_t>(v)];
+            a[3] += row;
+            a[4] += parts[v];
           }
         }
       }

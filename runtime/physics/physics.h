@@ -162,13 +162,12 @@ class Physics {
   bool rest_keyed_ = false;  // whether the cache is per key
   std::vector<double> row_;   // per-cell sums of the elements' largest Hessian eigenvalues
   std::vector<double> block_;  // 3D: per cell its row B_i of the block Gershgorin bound
-  std::vector<double> corner_block_;   // 3D: per simplex corner its part of B_i (element_pass())
   std::vector<double> inv_sqrt_mass_;  // 1 / sqrt(m_i)
   Incidence inc_;              // the step's incidence (see prepare())
   std::uint64_t last_version_ = 0;  // the last step()'s Connectivity::version (0: none)
   // The last sub-step's pending closing half kick: its length (0: none) and damping factor.
   double pending_ = 0, pending_damp_ = 1;
-  // Per simplex the factor of its force (see element_pass()) and its Hessian eigenvalue bound;
+  // 2D: per triangle the factor of its force (see element_pass()) and its Hessian eigenvalue bound;
   // per edge incidence (Incidence::edges) the other cell.
   std::vector<double> simplex_scale_, simplex_row_;
   std::vector<std::int32_t> edge_other_;

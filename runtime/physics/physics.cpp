@@ -364,10 +364,11 @@ double spring_block(const double* dd, double c_term, double couplings, double ma
 // same bits). The simplices differ by dimension. In 2D a cell gathers them too, through face_.
 // In 3D the chunks are kSimplexChunkCells cells and each visits its simplices (those with a
 // corner in it, increasing: simplex_lists()) once: the volume, its factor and the four corners'
-// gradients from four positions, added to the corners in the chunk, instead of each corner
-// gathering its face's three (a tetrahedron is visited by each chunk it has a corner in, ~1.2
-// times at 10^5 cells, against four times per corner). A cell's sum is the same either way:
-// its edges in increasing order, then its simplices in increasing order.
+// gradients from four positions (with rows also its parts of the bounds), added to the corners
+// in the chunk, instead of each corner gathering its face's three (a tetrahedron is visited by
+// each chunk it has a corner in, 1.15 times at 10^5 cells, against four times per corner). A
+// cell's sum is the same either way: its edges in increasing order, then its simplices in
+// increasing order.
 template <int Dim>
 void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>& connectivity,
                              const Incidence& incidence, const Params& params, const CellUpdate& update) {

@@ -98,11 +98,26 @@ Operator build_operator_3d(std::span<const double> x, std::span<const double> y,
 // adds each term at its place without looking the column up (the same bits; on the 10^5 sphere,
 // in one process, 34.8 -> 26.5 ms with 1 thread, 26.5 -> 20.3 ms with 2); used when it has
 // cell_tets' size.
+// `lists` (optional, with offsets): nonzero names these tetrahedra, this incidence, these offsets
+// and this CSR (the same value must never be given for others; the step gives its Adjacency3
+// version). From the second call with the same lists on, the row pass runs as chunks of
+// kVisitChunkCells cells that each visit the tetrahedra with a corner in them (listed once per
+// `lists`, increasing), compute their weights there and add them at the places of their corners
+// in the chunk: no per-tetrahedron scratch written and gathered back (on the 10^5 sphere, in one
+// process: 30.0 -> 25.6 ms with 1 thread, 15.2 -> 12.7 ms with 2; building the lists costs ~17 ms,
+// hence not on a first call). The same terms in the same order: the same bits.
+using RowOffsets = std::array<std::uint8_t, 4>;  // three places in a row (the fourth is padding)
 struct OperatorScratch3 {
   std::vector<std::array<double, 7>> tet;  // six pair weights (01 02 03 12 13 23), vol/4 (0: degenerate)
   std::vector<std::array<int, 3>> counts;  // per chunk: degenerate tetrahedra, clamped row entries, V_i <= 0
+  // The visits' lists for `lists` (0: none): per chunk the tetrahedra, per corner 4·t + k its
+  // places (offsets by corner instead of by incidence), and the lists' counting scratch.
+  std::uint64_t lists = 0, seen = 0;  // the lists built; the last `lists` given
+  std::vector<std::int32_t> chunk_start, chunk_tets;
+  std::vector<RowOffsets> corner_places;
+  std::vector<std::uint32_t> list_counts;
 };
-using RowOffsets = std::array<std::uint8_t, 4>;  // three places in a row (the fourth is padding)
+inline constexpr std::size_t kVisitChunkCells = 8192;
 // Per corner of a tetrahedron the other three in increasing order: the order of a RowOffsets'
 // places, and of the row pass's terms.
 inline constexpr int kOtherCorners[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
@@ -110,7 +125,7 @@ void update_operator_3d(std::span<const double> x, std::span<const double> y, st
                         std::span<const std::array<std::int32_t, 4>> tetrahedra,
                         std::span<const std::int32_t> tet_start, std::span<const std::int32_t> cell_tets,
                         Operator& op, OperatorScratch3& scratch, ChunkRunner* runner = nullptr,
-                        std::span<const RowOffsets> offsets = {});
+                        std::span<const RowOffsets> offsets = {}, std::uint64_t lists = 0);
 
 struct Protein {
   double diffusion = 0;  // D_P, length²/time, >= 0

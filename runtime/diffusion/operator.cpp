@@ -91,6 +91,20 @@ std::size_t simplex_pass(Operator& op, std::size_t count, std::vector<Terms>& te
   return cell_chunks;
 }
 
+// After the row pass: the chunks' counts (degenerate simplices, clamped row entries, cells whose
+// measure is not positive) into op, and the guard for those measures.
+void settle_counts(Operator& op, const std::vector<std::array<int, 3>>& counts) {
+  int degenerate = 0, clamped = 0, nonpositive = 0;
+  for (const auto& k : counts) {
+    degenerate += k[0];
+    clamped += k[1];
+    nonpositive += k[2];
+  }
+  op.degenerate_simplices = degenerate;
+  op.clamped_edges = clamped / 2;  // each edge is stored twice, once per row
+  if (nonpositive > 0) guard_volumes(op);  // (two serial passes, only when needed)
+}
+
 }  // namespace
 
 double Operator::total_volume() const {
@@ -266,15 +280,7 @@ void update_operator_2d(std::span<const double> x, std::span<const double> y,
     scratch.counts[c][1] = clamped;
     scratch.counts[c][2] = nonpositive;
   });
-  int degenerate = 0, clamped = 0, nonpositive = 0;
-  for (const auto& k : scratch.counts) {
-    degenerate += k[0];
-    clamped += k[1];
-    nonpositive += k[2];
-  }
-  op.degenerate_simplices = degenerate;
-  op.clamped_edges = clamped / 2;
-  if (nonpositive > 0) guard_volumes(op);  // (two serial passes, only when needed)
+  settle_counts(op, scratch.counts);
 }
 
 Operator build_operator_2d(std::span<const double> x, std::span<const double> y,
@@ -342,13 +348,80 @@ constexpr int kPairs[4][3] = {{0, 1, 2}, {0, 3, 4}, {1, 3, 5}, {2, 4, 5}};
 
 }  // namespace
 
+namespace {
+
+// update_operator_3d's row pass as visits (see OperatorScratch3::lists): chunk c zeroes its rows,
+// then for each of its tetrahedra in increasing order computes the weights and adds them to the
+// rows and volumes of its corners in the chunk, then clamps its rows. Row i gets the terms of its
+// tetrahedra in increasing order, as the gather adds them. A degenerate tetrahedron is counted
+// by the chunk of its first corner.
+void visit_operator_3d(std::span<const double> x, std::span<const double> y, std::span<const double> z,
+                       std::span<const std::array<std::int32_t, 4>> tetrahedra, std::span<const std::int32_t> tet_start,
+                       std::span<const std::int32_t> cell_tets, Operator& op, OperatorScratch3& scratch,
+                       ChunkRunner* runner, std::span<const RowOffsets> offsets, std::uint64_t lists) {
+  const std::size_t n = static_cast<std::size_t>(op.cells);
+  if (scratch.lists != lists || scratch.corner_places.size() != 4 * tetrahedra.size()) {
+    chunk_lists<4>(runner, tetrahedra, n, kVisitChunkCells, scratch.list_counts, scratch.chunk_start, scratch.chunk_tets);
+    scratch.corner_places.resize(4 * tetrahedra.size());
+    each(runner, n, [&](std::size_t i) {
+      for (std::int32_t e = tet_start[i]; e < tet_start[i + 1]; ++e)
+        scratch.corner_places[static_cast<std::size_t>(cell_tets[static_cast<std::size_t>(e)])] =
+            offsets[static_cast<std::size_t>(e)];
+    });
+    scratch.lists = lists;
+  }
+  op.volume.resize(n);
+  op.weight.resize(static_cast<std::size_t>(op.row_start[n]));
+  const std::size_t chunks = chunk_count(n, kVisitChunkCells);
+  scratch.counts.assign(chunks, {0, 0, 0});
+  for_chunks(runner, chunks, [&](std::size_t c) {
+    const ChunkRange r = chunk_range(c, n, kVisitChunkCells);
+    const std::size_t cells = r.end - r.begin;
+    for (std::size_t i = r.begin; i < r.end; ++i) op.volume[i] = 0;
+    std::fill(op.weight.begin() + op.row_start[r.begin], op.weight.begin() + op.row_start[r.end], 0.0);
+    int degenerate = 0, clamped = 0, nonpositive = 0;
+    for (std::int32_t j = scratch.chunk_start[c]; j < scratch.chunk_start[c + 1]; ++j) {
+      const std::size_t t = static_cast<std::size_t>(scratch.chunk_tets[static_cast<std::size_t>(j)]);
+      const std::array<std::int32_t, 4>& tet = tetrahedra[t];
+      std::array<double, 7> g;
+      if (!tet_weights(x, y, z, tet, g)) degenerate += static_cast<std::size_t>(tet[0]) - r.begin < cells;
+      for (int me = 0; me < 4; ++me) {
+        const std::size_t i = static_cast<std::size_t>(tet[static_cast<std::size_t>(me)]);
+        if (i - r.begin >= cells) continue;  // another chunk's cell (unsigned: also those below)
+        double* w = op.weight.data() + op.row_start[i];
+        const RowOffsets& place = scratch.corner_places[4 * t + static_cast<std::size_t>(me)];
+        op.volume[i] += g[6];
+        for (int q = 0; q < 3; ++q) w[place[static_cast<std::size_t>(q)]] += g[static_cast<std::size_t>(kPairs[me][q])];
+      }
+    }
+    for (std::size_t i = r.begin; i < r.end; ++i) nonpositive += !(op.volume[i] > 0);
+    for (std::int32_t e = op.row_start[r.begin]; e < op.row_start[r.end]; ++e)
+      if (op.weight[static_cast<std::size_t>(e)] < 0) {
+        op.weight[static_cast<std::size_t>(e)] = 0;
+        ++clamped;
+      }
+    scratch.counts[c] = {degenerate, clamped, nonpositive};
+  });
+  settle_counts(op, scratch.counts);
+}
+
+}  // namespace
+
 void update_operator_3d(std::span<const double> x, std::span<const double> y, std::span<const double> z,
                         std::span<const std::array<std::int32_t, 4>> tetrahedra,
                         std::span<const std::int32_t> tet_start, std::span<const std::int32_t> cell_tets,
                         Operator& op, OperatorScratch3& scratch, ChunkRunner* runner,
-                        std::span<const RowOffsets> offsets) {
+                        std::span<const RowOffsets> offsets, std::uint64_t lists) {
   const std::size_t n = static_cast<std::size_t>(op.cells);
   const bool placed = offsets.size() == cell_tets.size() && !cell_tets.empty();
+  // The visits' lists cost ~1.5 row passes to build (measured at 10^5 cells): they are built at
+  // the second call for the same lists, so that connectivity changing every step (a settling
+  // mesh's flips) keeps the gather.
+  if (placed && lists != 0 && (lists == scratch.lists || lists == scratch.seen)) {
+    visit_operator_3d(x, y, z, tetrahedra, tet_start, cell_tets, op, scratch, runner, offsets, lists);
+    return;
+  }
+  scratch.seen = lists;
   const std::size_t cell_chunks = simplex_pass(op, tetrahedra.size(), scratch.tet, scratch.counts, runner,
                                                [&](std::size_t t, std::array<double, 7>& out) {
                                                  return tet_weights(x, y, z, tetrahedra[t], out);
@@ -406,15 +479,7 @@ void update_operator_3d(std::span<const double> x, std::span<const double> y, st
     scratch.counts[c][1] = clamped;
     scratch.counts[c][2] = nonpositive;
   });
-  op.degenerate_simplices = 0;
-  int clamped = 0, nonpositive = 0;
-  for (const auto& c : scratch.counts) {
-    op.degenerate_simplices += c[0];
-    clamped += c[1];
-    nonpositive += c[2];
-  }
-  op.clamped_edges = clamped / 2;  // each edge is stored twice, once per row
-  if (nonpositive > 0) guard_volumes(op);  // (two serial passes, only when needed)
+  settle_counts(op, scratch.counts);
 }
 
 Operator build_operator_3d(std::span<const double> x, std::span<const double> y,

@@ -568,51 +568,12 @@ void Physics<Dim>::open_pass(const Bodies<Dim>& bodies, double close, double dam
   });
 }
 
-// 3D: per chunk of kSimplexChunkCells cells, the simplices with a corner in it, in increasing
-// order (the cell pass's visits). A counting sort in parallel over chunks of simplices: each
-// counts per cell chunk, the counts' prefix sums (cell chunk major, simplex chunk minor) are
-// where each writes, so a cell chunk's list is in the simplices' order for any thread count.
+// 3D: per chunk of kSimplexChunkCells cells the simplices with a corner in it, in increasing
+// order (the cell pass's visits; chunk_lists()).
 template <int Dim>
 void Physics<Dim>::simplex_lists(const Connectivity<Dim>& connectivity, std::size_t n) {
-  const std::size_t simplices = connectivity.simplices.size();
-  const std::size_t cell_chunks = chunk_count(n, kSimplexChunkCells), simplex_chunks = chunk_count(simplices);
-  list_counts_.assign(simplex_chunks * cell_chunks, 0);
-  // Calls visit(cell chunk) once for each distinct chunk among simplex s's corners.
-  auto chunks_of = [&](std::size_t s, auto&& visit) {
-    std::size_t seen[Dim + 1];
-    int distinct = 0;
-    for (int v = 0; v <= Dim; ++v) {
-      const std::size_t c = static_cast<std::size_t>(connectivity.simplices[s][v]) / kSimplexChunkCells;
-      bool again = false;
-      for (int q = 0; q < distinct; ++q) again |= seen[q] == c;
-      if (again) continue;
-      seen[distinct++] = c;
-      visit(c);
-    }
-  };
-  for_chunks(runner, simplex_chunks, [&](std::size_t chunk) {
-    const ChunkRange r = chunk_range(chunk, simplices);
-    std::uint32_t* count = list_counts_.data() + chunk * cell_chunks;
-    for (std::size_t s = r.begin; s < r.end; ++s) chunks_of(s, [&](std::size_t c) { ++count[c]; });
-  });
-  chunk_simplex_start_.assign(cell_chunks + 1, 0);
-  std::uint32_t at = 0;
-  for (std::size_t c = 0; c < cell_chunks; ++c) {
-    chunk_simplex_start_[c] = static_cast<std::int32_t>(at);
-    for (std::size_t q = 0; q < simplex_chunks; ++q) {
-      const std::uint32_t k = list_counts_[q * cell_chunks + c];
-      list_counts_[q * cell_chunks + c] = at;
-      at += k;
-    }
-  }
-  chunk_simplex_start_[cell_chunks] = static_cast<std::int32_t>(at);
-  chunk_simplices_.resize(at);
-  for_chunks(runner, simplex_chunks, [&](std::size_t chunk) {
-    const ChunkRange r = chunk_range(chunk, simplices);
-    std::uint32_t* cursor = list_counts_.data() + chunk * cell_chunks;
-    for (std::size_t s = r.begin; s < r.end; ++s)
-      chunks_of(s, [&](std::size_t c) { chunk_simplices_[cursor[c]++] = static_cast<std::int32_t>(s); });
-  });
+  chunk_lists<Dim + 1>(runner, connectivity.simplices, n, kSimplexChunkCells, list_counts_, chunk_simplex_start_,
+                       chunk_simplices_);
   lists_cells_ = n;
 }
 

@@ -42,7 +42,7 @@ void Simulation::update_operator_3d() {
   });
   const auto t0 = Clock::now();
   diffusion::update_operator_3d(cx_, cy_, cz_, adj3_.tets, adj3_.tet_start, adj3_.cell_tets, operator_,
-                                operator3_scratch_, pool_.get(), adj3_.tet_offsets);
+                                operator3_scratch_, pool_.get(), adj3_.tet_offsets, adjacency3_version_);
   diffusion_stats_.update_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
 }
 

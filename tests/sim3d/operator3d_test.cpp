@@ -86,7 +86,8 @@ TEST_CASE("3D operator updated in place: reference weights, symmetric, same bits
   op.cells = static_cast<int>(a.cells());
   op.row_start = a.row_start;
   op.neighbour = a.neighbour;
-  diffusion::OperatorScratch3 scratch;
+  diffusion::OperatorScratch3 scratch, visit_scratch, visit_serial_scratch;
+  REQUIRE(a.cells() > diffusion::kVisitChunkCells);  // several chunks of visits
   for (int round = 0; round < 3; ++round) {
     // A new geometry each round (the same CSR): nothing of the previous weights may survive.
     for (CellIndex c : a.live)
@@ -102,6 +103,20 @@ TEST_CASE("3D operator updated in place: reference weights, symmetric, same bits
     CHECK(placed.weight == op.weight);
     CHECK(placed.volume == op.volume);
     CHECK(placed.clamped_edges == op.clamped_edges);
+    // As chunks of cells visiting their tetrahedra (lists named 5: the first round's call gathers,
+    // the second builds the lists, the third keeps them), on the pool and serially: the same bits.
+    diffusion::Operator visited = op, visited_serial = op;
+    diffusion::update_operator_3d(p.x, p.y, p.z, a3.tets, a3.tet_start, a3.cell_tets, visited, visit_scratch, &pool,
+                                  a3.tet_offsets, 5);
+    diffusion::update_operator_3d(p.x, p.y, p.z, a3.tets, a3.tet_start, a3.cell_tets, visited_serial,
+                                  visit_serial_scratch, nullptr, a3.tet_offsets, 5);
+    CHECK(visit_scratch.lists == (round > 0 ? 5u : 0u));
+    CHECK(visited.weight == op.weight);
+    CHECK(visited.volume == op.volume);
+    CHECK(visited.clamped_edges == op.clamped_edges);
+    CHECK(visited.degenerate_simplices == op.degenerate_simplices);
+    CHECK(visited_serial.weight == op.weight);
+    CHECK(visited_serial.volume == op.volume);
     const diffusion::Operator built = diffusion::build_operator_3d(p.x, p.y, p.z, a3.tets);
     REQUIRE(built.row_start == op.row_start);
     REQUIRE(built.neighbour == op.neighbour);
@@ -134,6 +149,49 @@ TEST_CASE("3D operator updated in place: reference weights, symmetric, same bits
       }
     }
     CHECK(op.clamped_edges == clamped);
+  }
+  // A tetrahedron made flat (a corner onto another: zero volume), counted once by the visits as by
+  // the gather though its corners lie in two chunks.
+  {
+    Arrays p = positions(k, a);
+    std::size_t t = 0;
+    while (static_cast<std::size_t>(a3.tets[t][0]) / diffusion::kVisitChunkCells ==
+           static_cast<std::size_t>(a3.tets[t][3]) / diffusion::kVisitChunkCells)
+      ++t;
+    const auto from = static_cast<std::size_t>(a3.tets[t][0]), to = static_cast<std::size_t>(a3.tets[t][3]);
+    p.x[to] = p.x[from], p.y[to] = p.y[from], p.z[to] = p.z[from];
+    diffusion::Operator gathered = op, visited = op;
+    diffusion::update_operator_3d(p.x, p.y, p.z, a3.tets, a3.tet_start, a3.cell_tets, gathered, scratch, &pool,
+                                  a3.tet_offsets);
+    diffusion::update_operator_3d(p.x, p.y, p.z, a3.tets, a3.tet_start, a3.cell_tets, visited, visit_scratch, &pool,
+                                  a3.tet_offsets, 5);
+    CHECK(gathered.degenerate_simplices >= 1);
+    CHECK(visited.degenerate_simplices == gathered.degenerate_simplices);
+    CHECK(visited.weight == gathered.weight);
+    CHECK(visited.volume == gathered.volume);
+  }
+  // Another organism with new lists (named 6): gathered at the first call, then visited on lists
+  // of its own.
+  {
+    Complex other = mesh3d::sphere(10.5, 9500);
+    Adjacency b;
+    Adjacency3 b3;
+    b3.build(other, b);
+    b3.build(other, b);
+    REQUIRE(b3.tet_offsets.size() == b3.cell_tets.size());
+    const Arrays p = positions(other, b);
+    diffusion::Operator gathered, visited;
+    gathered.cells = visited.cells = static_cast<int>(b.cells());
+    gathered.row_start = visited.row_start = b.row_start;
+    gathered.neighbour = visited.neighbour = b.neighbour;
+    diffusion::update_operator_3d(p.x, p.y, p.z, b3.tets, b3.tet_start, b3.cell_tets, gathered, scratch, &pool,
+                                  b3.tet_offsets);
+    for (int call = 0; call < 2; ++call)
+      diffusion::update_operator_3d(p.x, p.y, p.z, b3.tets, b3.tet_start, b3.cell_tets, visited, visit_scratch, &pool,
+                                    b3.tet_offsets, 6);
+    CHECK(visit_scratch.lists == 6);
+    CHECK(visited.weight == gathered.weight);
+    CHECK(visited.volume == gathered.volume);
   }
 }
 

@@ -117,7 +117,6 @@ struct OperatorScratch3 {
   std::vector<RowOffsets> corner_places;
   std::vector<std::uint32_t> list_counts;
 };
-inline constexpr std::size_t kVisitChunkCells = 8192;
 // Per corner of a tetrahedron the other three in increasing order: the order of a RowOffsets'
 // places, and of the row pass's terms.
 inline constexpr int kOtherCorners[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};

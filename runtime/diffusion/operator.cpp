@@ -346,10 +346,6 @@ bool tet_weights(std::span<const double> x, std::span<const double> y, std::span
 // 01 02 03 12 13 23.
 constexpr int kPairs[4][3] = {{0, 1, 2}, {0, 3, 4}, {1, 3, 5}, {2, 4, 5}};
 
-}  // namespace
-
-namespace {
-
 // update_operator_3d's row pass as visits (see OperatorScratch3::lists): chunk c zeroes its rows,
 // then for each of its tetrahedra in increasing order computes the weights and adds them to the
 // rows and volumes of its corners in the chunk, then clamps its rows. Row i gets the terms of its
@@ -414,9 +410,9 @@ void update_operator_3d(std::span<const double> x, std::span<const double> y, st
                         std::span<const RowOffsets> offsets, std::uint64_t lists) {
   const std::size_t n = static_cast<std::size_t>(op.cells);
   const bool placed = offsets.size() == cell_tets.size() && !cell_tets.empty();
-  // The visits' lists cost ~1.5 row passes to build (measured at 10^5 cells): they are built at
-  // the second call for the same lists, so that connectivity changing every step (a settling
-  // mesh's flips) keeps the gather.
+  // The visits' lists cost about two thirds of a whole update to build (~17 of ~30 ms at 10^5
+  // cells, 1 thread): they are built at the second call for the same lists, so that connectivity
+  // changing every step (a settling mesh's flips) keeps the gather.
   if (placed && lists != 0 && (lists == scratch.lists || lists == scratch.seen)) {
     visit_operator_3d(x, y, z, tetrahedra, tet_start, cell_tets, op, scratch, runner, offsets, lists);
     return;

@@ -213,7 +213,9 @@ double Physics<Dim>::stiffness_bound(const Bodies<Dim>& bodies, const Connectivi
 // when it has them, otherwise built here by counting sort.
 template <int Dim>
 Incidence Physics<Dim>::incidence(const Connectivity<Dim>& connectivity, std::size_t cells) {
-  if (!connectivity.cell_edge_start.empty() && !connectivity.cell_simplex_start.empty())
+  // 3D reads no simplex incidence: its cell pass visits the simplices by chunks of cells.
+  constexpr bool simplices = Dim == 2;
+  if (!connectivity.cell_edge_start.empty() && (!simplices || !connectivity.cell_simplex_start.empty()))
     return {connectivity.cell_edge_start, connectivity.cell_edges, connectivity.cell_simplex_start,
             connectivity.cell_simplices};
   auto build = [cells](auto&& items, std::size_t count, std::vector<std::int32_t>& start,
@@ -231,11 +233,12 @@ Incidence Physics<Dim>::incidence(const Connectivity<Dim>& connectivity, std::si
         for (int side = 0; side < 2; ++side) add(connectivity.edges[e][side], static_cast<std::int32_t>(2 * e + side));
       },
       connectivity.edges.size(), own_edge_start_, own_edges_);
-  build(
-      [&](std::size_t s, auto&& add) {
-        for (int v = 0; v <= Dim; ++v) add(connectivity.simplices[s][v], static_cast<std::int32_t>((Dim + 1) * s + v));
-      },
-      connectivity.simplices.size(), own_simplex_start_, own_simplices_);
+  if constexpr (simplices)
+    build(
+        [&](std::size_t s, auto&& add) {
+          for (int v = 0; v <= Dim; ++v) add(connectivity.simplices[s][v], static_cast<std::int32_t>((Dim + 1) * s + v));
+        },
+        connectivity.simplices.size(), own_simplex_start_, own_simplices_);
   return {own_edge_start_, own_edges_, own_simplex_start_, own_simplices_};
 }
 
@@ -362,7 +365,7 @@ double spring_block(const double* dd, double c_term, double couplings, double ma
 //
 // Each cell gathers its springs from its incidence (the edge's factor from either end is the
 // same bits). The simplices differ by dimension. In 2D a cell gathers them too, through face_.
-// In 3D the chunks are kSimplexChunkCells cells and each visits its simplices (those with a
+// In 3D the chunks are kVisitChunkCells cells and each visits its simplices (those with a
 // corner in it, increasing: simplex_lists()) once: the volume, its factor and the four corners'
 // gradients from four positions (with rows also its parts of the bounds), added to the corners
 // in the chunk, instead of each corner gathering its face's three (a tetrahedron is visited by
@@ -382,7 +385,7 @@ void Physics<Dim>::cell_pass(const Bodies<Dim>& bodies, const Connectivity<Dim>&
   // (Without springs, kd = 0, their part of the block bound is zero: c = 0, not 0 · ∞.)
   const double edge_row = kEdgeCurvature * params.kd, two_kd = 2 * params.kd, inv_two_kd = two_kd > 0 ? 1 / two_kd : 0.0;
   const double two_kv = 2 * params.kv;
-  const std::size_t chunk_cells = Dim == 3 ? kSimplexChunkCells : kChunkCells;
+  const std::size_t chunk_cells = Dim == 3 ? kVisitChunkCells : kChunkCells;
   for_chunks(runner, chunk_count(n, chunk_cells), [&](std::size_t chunk) {
     const ChunkRange r = chunk_range(chunk, n, chunk_cells);
     const std::int32_t* edge_start = incidence.edge_start.data();
@@ -568,11 +571,11 @@ void Physics<Dim>::open_pass(const Bodies<Dim>& bodies, double close, double dam
   });
 }
 
-// 3D: per chunk of kSimplexChunkCells cells the simplices with a corner in it, in increasing
+// 3D: per chunk of kVisitChunkCells cells the simplices with a corner in it, in increasing
 // order (the cell pass's visits; chunk_lists()).
 template <int Dim>
 void Physics<Dim>::simplex_lists(const Connectivity<Dim>& connectivity, std::size_t n) {
-  chunk_lists<Dim + 1>(runner, connectivity.simplices, n, kSimplexChunkCells, list_counts_, chunk_simplex_start_,
+  chunk_lists<Dim + 1>(runner, connectivity.simplices, n, kVisitChunkCells, list_counts_, chunk_simplex_start_,
                        chunk_simplices_);
   lists_cells_ = n;
 }

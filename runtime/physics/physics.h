@@ -30,8 +30,8 @@ struct Connectivity {
   // Optional incidence (built by step() when absent): cell i's edges in increasing edge order,
   // cell_edges[cell_edge_start[i] .. cell_edge_start[i + 1]), each 2·edge + (1 if i is the
   // edge's second cell), and its simplices in increasing order, cell_simplices[...], each
-  // (Dim + 1)·simplex + corner. Forces are computed per edge and per simplex and gathered per
-  // cell in the order the serial pass adds them: the same bits for any thread count.
+  // (Dim + 1)·simplex + corner (read in 2D only). Forces are computed per edge and per simplex and
+  // summed per cell in the order the serial pass adds them: the same bits for any thread count.
   std::span<const std::int32_t> cell_edge_start, cell_edges, cell_simplex_start, cell_simplices;
   // Optional: non-zero names these exact lists (the same version must never be given for other
   // lists). A step() whose version is the last step()'s reuses the per-incidence tables it built
@@ -176,9 +176,8 @@ class Physics {
   // counter-clockwise, the area gradient being ((y_b − y_c), (x_c − x_b)) / 2, and the triangle.
   // Listed once per step, so a sub-step reads no simplex.
   std::vector<std::array<std::int32_t, 3>> face_;
-  // 3D: the cell pass's chunks of cells and, per chunk, the simplices with a corner in it
-  // (increasing; simplex_lists()), for lists_cells_ cells (0: none); the counting sort's scratch.
-  static constexpr std::size_t kSimplexChunkCells = 8192;
+  // 3D: per chunk of kVisitChunkCells cells (the cell pass's chunks) the simplices with a corner
+  // in it (increasing; simplex_lists()), for lists_cells_ cells (0: none); the counting sort's scratch.
   std::vector<std::int32_t> chunk_simplex_start_, chunk_simplices_;
   std::vector<std::uint32_t> list_counts_;
   std::size_t lists_cells_ = 0;

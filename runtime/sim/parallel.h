@@ -72,6 +72,11 @@ std::size_t first_where(ChunkRunner* runner, std::size_t n, const Bad& bad) {
   return n;
 }
 
+// Cells per chunk for passes that visit the elements touching a chunk (chunk_lists()): larger
+// than kChunkCells, so that fewer elements lie in two chunks (1.15 visits per tetrahedron on the
+// 10^5 sphere).
+inline constexpr std::size_t kVisitChunkCells = 8192;
+
 // Per chunk of `chunk_cells` cells, the items (edges, triangles or tetrahedra: K cells each) with
 // a cell in that chunk, in increasing order: chunk c's are list[start[c] .. start[c + 1]). A
 // counting sort in parallel over fixed chunks of items: each counts per cell chunk, the counts'

@@ -89,10 +89,9 @@ bool Simulation::stage_physics_3d() {
   if (coordinates) std::copy(k.position_data(0), k.position_data(0) + coordinates, before_physics_.begin());
   physics::Bodies<3> bodies{{cx_, cy_, cz_}, {cvx_, cvy_, cvz_}, cmass_, cradius_, {cfx_, cfy_, cfz_}};
   // (The connectivity's version: while no flip changes the tetrahedra, the per-incidence tables
-  // are reused.)
-  physics::Connectivity<3> conn{adj_.edges,  adj3_.tets, adj_.row_start, adj_.cell_edges,
-                                adj3_.tet_start, adj3_.cell_tets, adjacency3_version_, adj3_.tet_slot,
-                                adj_.neighbour};
+  // are reused. No tetrahedron incidence: the 3D cell pass visits the tetrahedra by chunks.)
+  physics::Connectivity<3> conn{adj_.edges,         adj3_.tets, adj_.row_start, adj_.cell_edges, {}, {},
+                                adjacency3_version_, adj3_.tet_slot, adj_.neighbour};
   physics::Params params;
   params.kd = genome_.spring;
   params.kv = genome_.volume;

@@ -471,7 +471,7 @@ TEST_CASE("The 3D stiffness bound's per-cell rows are those of the formulas, ele
 
 TEST_CASE("3D: chunks of cells visiting their tetrahedra give each cell the bits of its own sums, in any cell order",
           "[sim][physics]") {
-  // 28 × 28 × 27 = 21,168 cells: three of the 3D cell pass's chunks (8192 cells), each visiting
+  // 28 × 28 × 27 = 21,168 cells: three of the 3D cell pass's chunks (kVisitChunkCells), each visiting
   // the tetrahedra with a corner in it. The same organism with its cells renamed by a random
   // permutation (edges and tetrahedra listed in the same order, their corners renamed) puts
   // nearly every tetrahedron in several chunks, yet each cell sums the same edges and the same
@@ -479,7 +479,7 @@ TEST_CASE("3D: chunks of cells visiting their tetrahedra give each cell the bits
   // its counterpart, and so must the stiffness bound's rows. Serially and on 2 and 3 threads.
   const test::Mesh3 m = test::cube_grid(28, 28, 27, 1.0, 0.2, 9);
   const std::size_t n = m.x.size();
-  REQUIRE(n > 2 * 8192);
+  REQUIRE(n > 2 * kVisitChunkCells);
   std::mt19937 rng(77);
   std::uniform_real_distribution<double> u(0, 1);
   std::vector<std::int32_t> to(n);  // cell i is cell to[i] of the renamed organism

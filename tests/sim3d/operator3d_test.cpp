@@ -87,7 +87,7 @@ TEST_CASE("3D operator updated in place: reference weights, symmetric, same bits
   op.row_start = a.row_start;
   op.neighbour = a.neighbour;
   diffusion::OperatorScratch3 scratch, visit_scratch, visit_serial_scratch;
-  REQUIRE(a.cells() > diffusion::kVisitChunkCells);  // several chunks of visits
+  REQUIRE(a.cells() > kVisitChunkCells);  // several chunks of visits
   for (int round = 0; round < 3; ++round) {
     // A new geometry each round (the same CSR): nothing of the previous weights may survive.
     for (CellIndex c : a.live)
@@ -155,8 +155,8 @@ TEST_CASE("3D operator updated in place: reference weights, symmetric, same bits
   {
     Arrays p = positions(k, a);
     std::size_t t = 0;
-    while (static_cast<std::size_t>(a3.tets[t][0]) / diffusion::kVisitChunkCells ==
-           static_cast<std::size_t>(a3.tets[t][3]) / diffusion::kVisitChunkCells)
+    while (static_cast<std::size_t>(a3.tets[t][0]) / kVisitChunkCells ==
+           static_cast<std::size_t>(a3.tets[t][3]) / kVisitChunkCells)
       ++t;
     const auto from = static_cast<std::size_t>(a3.tets[t][0]), to = static_cast<std::size_t>(a3.tets[t][3]);
     p.x[to] = p.x[from], p.y[to] = p.y[from], p.z[to] = p.z[from];
